@@ -136,20 +136,19 @@ contains
   !>   \mu_{ab} = \frac{h\, \mathbf{v}_{ab} \cdot X_{ab}}{r_{ab}^2 + 0.01 h^2}$$
   !> for approaching pairs (v_ab . X_ab < 0), zero otherwise.
   pure subroutine artificial_viscosity(m, rho, c0, alpha, beta, h, x, v, pair_i, pair_j, f, dvdt)
-    real(dp), intent(in) :: m(:), rho(:)
+    real(dp), contiguous, intent(in) :: m(:), rho(:)
     real(dp), intent(in) :: c0, alpha, beta, h  !< sound speed, coefficients, smoothing length
-    real(dp), intent(in) :: x(:, :), v(:, :)
-    integer, intent(in) :: pair_i(:), pair_j(:)
-    real(dp), intent(in) :: f(:)
-    real(dp), intent(inout) :: dvdt(:, :)
+    real(dp), contiguous, intent(in) :: x(:, :), v(:, :)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(in) :: f(:)
+    real(dp), contiguous, intent(inout) :: dvdt(:, :)
     integer :: k, a, b
     real(dp) :: vx, mu, pi_ab, xab(size(x, 1))
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
       xab = x(:, a) - x(:, b)
-      vx = dot_product(v(:, a) - v(:, b), xab)
-      if (vx >= 0.0_dp) cycle
+      vx = min(dot_product(v(:, a) - v(:, b), xab), 0.0_dp)  ! receding pairs: no viscosity
       mu = h * vx / (sum(xab**2) + 0.01_dp * h**2)
       pi_ab = (-alpha * c0 * mu + beta * mu**2) / (0.5_dp * (rho(a) + rho(b)))
       dvdt(:, a) = dvdt(:, a) - m(b) * pi_ab * f(k) * xab

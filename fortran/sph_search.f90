@@ -52,6 +52,9 @@ contains
   !> around it: O(N) distance evaluations. Particles are sorted by cell
   !> (a counting sort), then each cell is paired with itself and with the
   !> neighbouring cells of larger index, so that every pair is seen once.
+  !> The sort keeps the particles of a cell in ascending order, so a fixed
+  !> particle (beyond n_active) is only tested against the active ones, which
+  !> come first in every cell.
   pure subroutine grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active)
     real(dp), intent(in) :: x(:, :)        !< positions x(dim, n)
     real(dp), intent(in) :: r_cut          !< support radius k*h
@@ -60,9 +63,9 @@ contains
     integer, intent(out) :: n_pairs        !< pairs found (also when the list overflows)
     integer, intent(out) :: status         !< status_ok, status_overflow or status_no_memory
     integer, intent(in), optional :: n_active  !< pairs need a particle <= n_active (default: all)
-    integer :: dim, n, d, a, b, p, q, c, c2, ierr, n_act
-    integer :: nc(3), ic(3), jc(3), ox, oy, oz
-    integer, allocatable :: cell_of(:), first(:), order(:)
+    integer :: dim, n, d, a, b, p, q, c, c2, ierr, n_act, capacity, q_end
+    integer :: nc(3), ic(3), jc(3), reach(3), ox, oy, oz
+    integer, allocatable :: cell_of(:), first(:), first_fixed(:), order(:)
     real(dp), allocatable :: xs(:, :)
     real(dp) :: x_min(3), cell_size, r2_cut
     integer, parameter :: max_cells = 50000000
@@ -79,14 +82,17 @@ contains
     n_act = n
     if (present(n_active)) n_act = min(n, n_active)
     r2_cut = r_cut**2
+    capacity = min(size(pair_i), size(pair_j))
     ! Cells a hair larger than r_cut, so that rounding in the cell index can
     ! never put two particles closer than r_cut two cells apart.
     cell_size = r_cut * (1.0_dp + 1.0e-9_dp)
     x_min = 0.0_dp
     nc = 1
+    reach = 0                              ! neighbouring cells only along the dim axes
     do d = 1, dim
       x_min(d) = minval(x(d, :))
       nc(d) = int((maxval(x(d, :)) - x_min(d)) / cell_size) + 1
+      reach(d) = 1
     end do
     if (real(nc(1), dp) * real(nc(2), dp) * real(nc(3), dp) > real(max_cells, dp)) then
       status = status_bad_argument
@@ -94,13 +100,14 @@ contains
     end if
 
     allocate (cell_of(n), order(n), first(nc(1) * nc(2) * nc(3) + 1), stat=ierr)
+    if (ierr == 0) allocate (first_fixed(size(first) - 1), xs(3, n), stat=ierr)
     if (ierr /= 0) then
       status = status_no_memory
       return
     end if
 
     ! Counting sort of the particles by cell: first(c) .. first(c+1)-1 index
-    ! into `order`, which lists the particles of cell c.
+    ! into `order`, which lists the particles of cell c in ascending order.
     first = 0
     do a = 1, n
       ic = 0
@@ -114,27 +121,24 @@ contains
     do c = 1, size(first) - 1
       first(c + 1) = first(c + 1) + first(c)
     end do
-    block
-      integer, allocatable :: fill(:)
-      allocate (fill(size(first)), stat=ierr)
-      if (ierr /= 0) then
-        status = status_no_memory
-        return
-      end if
-      fill = first
-      do a = 1, n
-        order(fill(cell_of(a))) = a
-        fill(cell_of(a)) = fill(cell_of(a)) + 1
+    first_fixed = first(1:size(first) - 1)   ! used as the fill pointer first
+    do a = 1, n
+      order(first_fixed(cell_of(a))) = a
+      first_fixed(cell_of(a)) = first_fixed(cell_of(a)) + 1
+    end do
+    ! first_fixed(c): where the fixed particles (beyond n_act) of cell c begin
+    do c = 1, size(first) - 1
+      first_fixed(c) = first(c)
+      do while (first_fixed(c) < first(c + 1))
+        if (order(first_fixed(c)) > n_act) exit
+        first_fixed(c) = first_fixed(c) + 1
       end do
-    end block
-    ! the positions in cell order, so that the loops below read memory in sequence
-    allocate (xs(dim, n), stat=ierr)
-    if (ierr /= 0) then
-      status = status_no_memory
-      return
-    end if
+    end do
+    ! the positions in cell order, so that the loops below read memory in
+    ! sequence, with three components (zero beyond dim) for a fixed-length sum
+    xs = 0.0_dp
     do p = 1, n
-      xs(:, p) = x(:, order(p))
+      xs(1:dim, p) = x(:, order(p))
     end do
 
     do c = 1, size(first) - 1
@@ -142,27 +146,34 @@ contains
       ic(1) = mod(c - 1, nc(1))
       ic(2) = mod((c - 1) / nc(1), nc(2))
       ic(3) = (c - 1) / (nc(1) * nc(2))
-      do oz = -1, 1
-        do oy = -1, 1
-          do ox = -1, 1
+      do oz = -reach(3), reach(3)
+        do oy = -reach(2), reach(2)
+          do ox = -reach(1), reach(1)
             jc = ic + [ox, oy, oz]
             if (any(jc < 0) .or. any(jc >= nc)) cycle
             c2 = 1 + jc(1) + nc(1) * (jc(2) + nc(2) * jc(3))
             if (c2 < c) cycle
             do p = first(c), first(c + 1) - 1
               a = order(p)
-              do q = merge(p + 1, first(c2), c2 == c), first(c2 + 1) - 1
+              ! an active particle meets everybody in c2, a fixed one the active ones only
+              q_end = merge(first(c2 + 1), first_fixed(c2), a <= n_act) - 1
+              do q = merge(p + 1, first(c2), c2 == c), q_end
                 b = order(q)
-                if (min(a, b) > n_act) cycle
-                if (sum((xs(:, p) - xs(:, q))**2) < r2_cut) then
-                  call add_pair(min(a, b), max(a, b), pair_i, pair_j, n_pairs, status)
+                ! The pair is written in the next free place in any case and
+                ! counted only when |X_a - X_b| < r_cut: no branch on the
+                ! distance for the processor to mispredict.
+                if (n_pairs < capacity) then
+                  pair_i(n_pairs + 1) = min(a, b)
+                  pair_j(n_pairs + 1) = max(a, b)
                 end if
+                n_pairs = n_pairs + merge(1, 0, sum((xs(1:3, p) - xs(1:3, q))**2) < r2_cut)
               end do
             end do
           end do
         end do
       end do
     end do
+    if (n_pairs > capacity) status = status_overflow
   end subroutine grid_search
 
   !> Per-particle neighbour lists from a pair list (compressed rows): the

@@ -78,7 +78,9 @@ def _find_pairs_fortran(
             max_pairs = int(n_pairs)  # the routine counted how many it needs
             continue
         check("find_pairs", status, f"method={method}, r_cut={r_cut}")
-        return pair_i[:n_pairs].copy(), pair_j[:n_pairs].copy()
+        if 2 * n_pairs < max_pairs:  # mostly empty: keep only what was found
+            return pair_i[:n_pairs].copy(), pair_j[:n_pairs].copy()
+        return pair_i[:n_pairs], pair_j[:n_pairs]
     check("find_pairs", status, "the pair list overflowed twice")
     raise AssertionError("unreachable")
 
