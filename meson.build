@@ -14,7 +14,10 @@ fortran_args = ['-fno-range-check']
 if get_option('checked')
   fortran_args += ['-O0', '-g', '-fcheck=all', '-ffpe-trap=invalid,zero,overflow', '-fbacktrace']
 else
-  fortran_args += ['-funroll-loops']
+  # Position-independent code (needed for the extension module) would let the
+  # dynamic linker replace any public routine, so the compiler would not inline
+  # the kernel into the pair loops; nothing here is ever replaced: say so.
+  fortran_args += ['-funroll-loops', '-fno-semantic-interposition']
 endif
 add_project_arguments(fc.get_supported_arguments(fortran_args), language: 'fortran')
 

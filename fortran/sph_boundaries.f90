@@ -45,11 +45,11 @@ contains
   !> The planes are tried again after each reflection, so a particle can
   !> bounce off two planes in one step (C0 -> C1 -> Cf in Fig. 5).
   pure subroutine reflect_planes(normal, offset, restitution, x, v, n_bounces)
-    real(dp), intent(in) :: normal(:, :)    !< unit normals (dim, n_planes), into the fluid
-    real(dp), intent(in) :: offset(:)       !< d of each plane
-    real(dp), intent(in) :: restitution     !< e, 0 <= e <= 1
-    real(dp), intent(inout) :: x(:, :)      !< positions (dim, n)
-    real(dp), intent(inout) :: v(:, :)      !< velocities (dim, n)
+    real(dp), contiguous, intent(in) :: normal(:, :)  !< unit normals (dim, n_planes), into the fluid
+    real(dp), contiguous, intent(in) :: offset(:)     !< d of each plane
+    real(dp), intent(in) :: restitution               !< e, 0 <= e <= 1
+    real(dp), contiguous, intent(inout) :: x(:, :)    !< positions (dim, n)
+    real(dp), contiguous, intent(inout) :: v(:, :)    !< velocities (dim, n)
     integer, intent(out) :: n_bounces       !< reflections made
     integer :: a, k, pass
     real(dp) :: depth, vn
@@ -87,15 +87,16 @@ contains
                                    pair_j, w)
     integer, intent(in) :: n_fluid          !< particles 1..n_fluid are fluid, the rest wall
     real(dp), intent(in) :: rho0, b, gamma  !< equation of state (Eq. 8)
-    real(dp), intent(in) :: g(:)            !< gravity vector (zero with modified pressure)
-    logical, intent(in) :: no_slip          !< mirror the fluid velocity (else v_w = 0)
-    real(dp), intent(in) :: x(:, :)         !< positions (dim, n)
-    real(dp), intent(inout) :: v(:, :)      !< velocities: wall columns are set
-    real(dp), intent(inout) :: rho(:), p(:) !< density, pressure: wall entries are set
-    integer, intent(in) :: pair_i(:), pair_j(:)
-    real(dp), intent(in) :: w(:)            !< W_ab per pair
+    real(dp), contiguous, intent(in) :: g(:)            !< gravity (zero with modified pressure)
+    logical, intent(in) :: no_slip                      !< mirror the fluid velocity (else v_w = 0)
+    real(dp), contiguous, intent(in) :: x(:, :)         !< positions (dim, n)
+    real(dp), contiguous, intent(inout) :: v(:, :)      !< velocities: wall columns are set
+    real(dp), contiguous, intent(inout) :: rho(:), p(:) !< density, pressure: wall entries set
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(in) :: w(:)            !< W_ab per pair
     real(dp), allocatable :: sum_w(:), sum_p(:), sum_v(:, :)
-    integer :: k, fl, wl, n
+    real(dp) :: g_dot_x
+    integer :: k, d, fl, wl, n
     n = size(x, 2)
     allocate (sum_w(n), sum_p(n), sum_v(size(x, 1), n))
     sum_w = 0.0_dp
@@ -105,9 +106,13 @@ contains
       fl = min(pair_i(k), pair_j(k))
       wl = max(pair_i(k), pair_j(k))
       if (fl > n_fluid .or. wl <= n_fluid) cycle
+      g_dot_x = 0.0_dp  ! g . X_wf
+      do d = 1, size(x, 1)
+        g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
+        sum_v(d, wl) = sum_v(d, wl) + v(d, fl) * w(k)
+      end do
       sum_w(wl) = sum_w(wl) + w(k)
-      sum_p(wl) = sum_p(wl) + (p(fl) + dot_product(g, x(:, wl) - x(:, fl)) * rho(fl)) * w(k)
-      sum_v(:, wl) = sum_v(:, wl) + v(:, fl) * w(k)
+      sum_p(wl) = sum_p(wl) + (p(fl) + g_dot_x * rho(fl)) * w(k)
     end do
     do wl = n_fluid + 1, n
       if (sum_w(wl) > 0.0_dp) then

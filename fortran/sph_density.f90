@@ -32,20 +32,24 @@ contains
   !> Continuity equation, Eq. (9) (Table 1; Monaghan 1992; Liu & Liu 2003, con_density):
   !> $\frac{d\rho_a}{dt} = \sum_b m_b\, \mathbf{v}_{ab} \cdot \nabla_a W_{ab}$.
   pure subroutine continuity_rate(m, x, v, pair_i, pair_j, f, drhodt)
-    real(dp), intent(in) :: m(:)          !< masses
-    real(dp), intent(in) :: x(:, :)       !< positions (dim, n)
-    real(dp), intent(in) :: v(:, :)       !< velocities (dim, n)
-    integer, intent(in) :: pair_i(:), pair_j(:)
-    real(dp), intent(in) :: f(:)          !< F_ab per pair
-    real(dp), intent(out) :: drhodt(:)    !< d rho / dt
-    integer :: k, a, b
+    real(dp), contiguous, intent(in) :: m(:)          !< masses
+    real(dp), contiguous, intent(in) :: x(:, :)       !< positions (dim, n)
+    real(dp), contiguous, intent(in) :: v(:, :)       !< velocities (dim, n)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(in) :: f(:)          !< F_ab per pair
+    real(dp), contiguous, intent(out) :: drhodt(:)    !< d rho / dt
+    integer :: k, a, b, d
     real(dp) :: vdotgrad
     drhodt = 0.0_dp
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
       ! v_ab . grad_a W_ab = v_ab . X_ab F_ab, the same for b (both factors change sign)
-      vdotgrad = dot_product(v(:, a) - v(:, b), x(:, a) - x(:, b)) * f(k)
+      vdotgrad = 0.0_dp
+      do d = 1, size(x, 1)
+        vdotgrad = vdotgrad + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
+      end do
+      vdotgrad = vdotgrad * f(k)
       drhodt(a) = drhodt(a) + m(b) * vdotgrad
       drhodt(b) = drhodt(b) + m(a) * vdotgrad
     end do

@@ -27,7 +27,11 @@ contains
     real(dp), intent(in) :: rho0   !< density at rest
     real(dp), intent(in) :: b      !< stiffness B
     real(dp), intent(in) :: gamma  !< exponent
-    p = b * ((rho / rho0)**gamma - 1.0_dp)
+    if (gamma == aint(gamma)) then  ! gamma = 7: a whole power, by multiplications
+      p = b * ((rho / rho0)**nint(gamma) - 1.0_dp)
+    else
+      p = b * ((rho / rho0)**gamma - 1.0_dp)
+    end if
   end function tait_pressure
 
   !> Inverse of Eq. (8): $\rho = \rho_0 (1 + P/B)^{1/\gamma}$; used to set a

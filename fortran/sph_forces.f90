@@ -21,21 +21,24 @@ contains
   !> in front of the same sum: only this sign keeps a still tank still (a test
   !> runs the tank with the term off and sees it collapse).
   pure subroutine pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, dvdt)
-    real(dp), intent(in) :: m(:), rho(:), p(:)  !< mass, density, pressure
-    real(dp), intent(in) :: x(:, :)             !< positions (dim, n)
-    integer, intent(in) :: pair_i(:), pair_j(:)
-    real(dp), intent(in) :: f(:)                !< F_ab per pair
-    real(dp), intent(inout) :: dvdt(:, :)       !< accelerations, added to
-    integer :: k, a, b
-    real(dp) :: term(size(x, 1))
+    real(dp), contiguous, intent(in) :: m(:), rho(:), p(:)  !< mass, density, pressure
+    real(dp), contiguous, intent(in) :: x(:, :)             !< positions (dim, n)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(in) :: f(:)                !< F_ab per pair
+    real(dp), contiguous, intent(inout) :: dvdt(:, :)       !< accelerations, added to
+    integer :: k, a, b, d
+    real(dp) :: s, term
     real(dp), allocatable :: p_rho2(:)
     p_rho2 = p / rho**2  ! P/rho^2 of each particle, once
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
-      term = (p_rho2(a) + p_rho2(b)) * f(k) * (x(:, a) - x(:, b))
-      dvdt(:, a) = dvdt(:, a) - m(b) * term
-      dvdt(:, b) = dvdt(:, b) + m(a) * term
+      s = (p_rho2(a) + p_rho2(b)) * f(k)
+      do d = 1, size(x, 1)  ! component d of grad_a W_ab = X_ab F_ab
+        term = s * (x(d, a) - x(d, b))
+        dvdt(d, a) = dvdt(d, a) - m(b) * term
+        dvdt(d, b) = dvdt(d, b) + m(a) * term
+      end do
     end do
   end subroutine pressure_acceleration
 
@@ -142,17 +145,25 @@ contains
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)
     real(dp), contiguous, intent(inout) :: dvdt(:, :)
-    integer :: k, a, b
-    real(dp) :: vx, mu, pi_ab, xab(size(x, 1))
+    integer :: k, a, b, d
+    real(dp) :: vx, r2, mu, pi_ab, term
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
-      xab = x(:, a) - x(:, b)
-      vx = min(dot_product(v(:, a) - v(:, b), xab), 0.0_dp)  ! receding pairs: no viscosity
-      mu = h * vx / (sum(xab**2) + 0.01_dp * h**2)
+      vx = 0.0_dp  ! v_ab . X_ab
+      r2 = 0.0_dp  ! |X_ab|^2
+      do d = 1, size(x, 1)
+        vx = vx + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
+        r2 = r2 + (x(d, a) - x(d, b))**2
+      end do
+      vx = min(vx, 0.0_dp)  ! receding pairs (v_ab . X_ab >= 0): mu = 0, no viscosity
+      mu = h * vx / (r2 + 0.01_dp * h**2)
       pi_ab = (-alpha * c0 * mu + beta * mu**2) / (0.5_dp * (rho(a) + rho(b)))
-      dvdt(:, a) = dvdt(:, a) - m(b) * pi_ab * f(k) * xab
-      dvdt(:, b) = dvdt(:, b) + m(a) * pi_ab * f(k) * xab
+      do d = 1, size(x, 1)
+        term = pi_ab * f(k) * (x(d, a) - x(d, b))
+        dvdt(d, a) = dvdt(d, a) - m(b) * term
+        dvdt(d, b) = dvdt(d, b) + m(a) * term
+      end do
     end do
   end subroutine artificial_viscosity
 

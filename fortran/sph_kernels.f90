@@ -166,22 +166,24 @@ contains
   !> A pair of coincident particles (r = 0) gets F = 0: the gradient of a
   !> smooth kernel vanishes at the origin.
   pure subroutine pair_kernels(id, x, h, pair_i, pair_j, w, f)
-    integer, intent(in) :: id          !< kernel identifier
-    real(dp), intent(in) :: x(:, :)    !< positions x(dim, n)
-    real(dp), intent(in) :: h          !< smoothing length
-    integer, intent(in) :: pair_i(:)   !< first particle of each pair
-    integer, intent(in) :: pair_j(:)   !< second particle of each pair
-    real(dp), intent(out) :: w(:)      !< W_ab
-    real(dp), intent(out) :: f(:)      !< F_ab = (1/r) dW/dr
-    integer :: k
-
-    real(dp) :: alpha, inv_h
+    integer, intent(in) :: id                      !< kernel identifier
+    real(dp), contiguous, intent(in) :: x(:, :)    !< positions x(dim, n)
+    real(dp), intent(in) :: h                      !< smoothing length
+    integer, contiguous, intent(in) :: pair_i(:)   !< first particle of each pair
+    integer, contiguous, intent(in) :: pair_j(:)   !< second particle of each pair
+    real(dp), contiguous, intent(out) :: w(:)      !< W_ab
+    real(dp), contiguous, intent(out) :: f(:)      !< F_ab = (1/r) dW/dr
+    integer :: k, d
+    real(dp) :: alpha, inv_h, r2
     alpha = 0.0_dp
     if (kernel_is_defined(id, size(x, 1))) alpha = normalisation(id, size(x, 1)) / h**size(x, 1)
     inv_h = 1.0_dp / h
     do k = 1, size(pair_i)
-      call kernel_and_factor(id, alpha, inv_h, sqrt(sum((x(:, pair_i(k)) - x(:, pair_j(k)))**2)), &
-                             w(k), f(k))
+      r2 = 0.0_dp  ! |X_a - X_b|^2
+      do d = 1, size(x, 1)
+        r2 = r2 + (x(d, pair_i(k)) - x(d, pair_j(k)))**2
+      end do
+      call kernel_and_factor(id, alpha, inv_h, sqrt(r2), w(k), f(k))
     end do
   end subroutine pair_kernels
 
