@@ -60,11 +60,15 @@ contains
   !> (sph_search::direct_search, sph_search::grid_search). On overflow,
   !> status = 1 and n_pairs is the size the list needs.
   !> Pairs of two particles beyond n_active (fixed walls) are left out.
+  !> The caller owns pair_i and pair_j (int32, max_pairs each) and can pass the
+  !> same ones every step: the list is written into them.
   subroutine find_pairs(method, dim, n, x, r_cut, n_active, max_pairs, pair_i, pair_j, n_pairs, &
                         status)
     integer, intent(in) :: method, dim, n, n_active, max_pairs
     real(dp), intent(in) :: x(dim, n), r_cut
-    integer, intent(out) :: pair_i(max_pairs), pair_j(max_pairs), n_pairs, status
+    integer, intent(in out) :: pair_i(max_pairs), pair_j(max_pairs)
+    !f2py intent(in,out) :: pair_i, pair_j
+    integer, intent(out) :: n_pairs, status
     ! entries past n_pairs are left as they are: the caller reads the first n_pairs only
     select case (method)
     case (1)
@@ -90,11 +94,13 @@ contains
   end subroutine build_neighbour_lists
 
   !> W_ab and F_ab = (1/r) dW/dr for every pair (sph_kernels::pair_kernels).
+  !> The caller owns w and f (n_pairs each) and can pass the same ones every step.
   subroutine pair_kernel_values(kernel_id, dim, n, x, h, n_pairs, pair_i, pair_j, w, f)
     integer, intent(in) :: kernel_id, dim, n, n_pairs
     real(dp), intent(in) :: x(dim, n), h
     integer, intent(in) :: pair_i(n_pairs), pair_j(n_pairs)
-    real(dp), intent(out) :: w(n_pairs), f(n_pairs)
+    real(dp), intent(in out) :: w(n_pairs), f(n_pairs)
+    !f2py intent(in,out) :: w, f
     call pair_kernels(kernel_id, x, h, pair_i, pair_j, w, f)
   end subroutine pair_kernel_values
 

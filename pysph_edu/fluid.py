@@ -24,7 +24,7 @@ from .kernels import KERNEL_IDS, kernel, pair_kernels, support_factor
 from .output import SnapshotWriter, provenance, write_json, write_npz
 from .progress import Progress, deferred_interrupt
 from .results import Figures
-from .search import _find_pairs_fortran
+from .search import PairBuffer, _find_pairs_fortran
 
 CHECK_EVERY = 10
 """Steps between two full blow-up checks of every field (the time step is checked always)."""
@@ -43,6 +43,31 @@ class BlowUp(RuntimeError):
         self.t = t
 
 
+STAGES = ("search", "kernels", "density", "pressure", "boundaries", "forces", "time_step",
+          "integration", "accuracy", "output")
+"""The stages of the loop that :class:`StageClock` times, in the flowchart's order."""
+
+
+class StageClock:
+    """Wall time spent in each stage of the time loop, for ``summary.json``.
+
+    ``lap(stage)`` books the time since the previous lap to ``stage``; one lap
+    costs a fraction of a microsecond, so every run is timed.
+    """
+
+    def __init__(self) -> None:
+        self.seconds = dict.fromkeys(STAGES, 0.0)
+        self._last = time.perf_counter()
+
+    def restart(self) -> None:
+        self._last = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.seconds[stage] += now - self._last
+        self._last = now
+
+
 @dataclass
 class Tank:
     """Particles of a tank: fluid first, then the virtual (wall) particles.
@@ -59,7 +84,7 @@ class Tank:
     n_fluid: int
     dx: float
     planes: tuple[NDArray, NDArray]  # normals (2, k), offsets (k): the walls as planes
-    pair_capacity: int | None = None  # size of the next pair list (from the last search)
+    pairs: PairBuffer | None = None  # the pair list and kernel values, reused every step
 
     @property
     def n(self) -> int:
@@ -158,24 +183,29 @@ def build_tank(case: Case) -> Tank:
                 n_fluid=n_fluid, dx=dx, planes=(normals, offsets))
 
 
-def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDArray) -> int:
+def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDArray,
+             clock: StageClock | None = None) -> int:
     """Steps 2 to 10 at the current state: accelerations and density rates.
 
     Fills ``dvdt`` and ``drhodt`` (fluid rows) in place and returns the number
     of pairs. Summation density (Eq. 4) replaces the fluid densities here.
+    With ``clock``, the time of each stage is booked to it.
     """
     num, phys, r = case.numerics, case.physics, case.routines
     nf, x_t, v_t = tank.n_fluid, tank.x.T, tank.v.T
+    clock = clock if clock is not None else StageClock()
     # 3 neighbour search (grid, every step; wall-wall pairs left out)
-    pi, pj = _find_pairs_fortran(tank.x, cst.r_cut, num.search, n_active=nf,
-                                 capacity=tank.pair_capacity)
-    tank.pair_capacity = int(1.25 * pi.size) + 64  # the next step's list: room to grow
+    if tank.pairs is None:  # room for about 16 neighbours a particle; grown when needed
+        tank.pairs = PairBuffer(8 * tank.n * tank.x.shape[1])
+    pi, pj = _find_pairs_fortran(tank.x, cst.r_cut, num.search, n_active=nf, buffer=tank.pairs)
+    clock.lap("search")
     # 5 kernel definition: W_ab and F_ab = (1/r) dW/dr per pair
-    w, f = pair_kernels(cst.kernel_id, x_t, cst.h, pi, pj)
+    w, f = pair_kernels(cst.kernel_id, x_t, cst.h, pi, pj, out=(tank.pairs.w, tank.pairs.f))
     if num.boundary == "type1":  # the contour particles only repel (step 8)
         sph = pj <= nf
         lj_i, lj_j = pi[~sph], pj[~sph]
         pi, pj, w, f = pi[sph], pj[sph], w[sph], f[sph]
+    clock.lap("kernels")
     # 6 mass conservation
     drhodt[:] = 0.0
     if num.density == "summation":
@@ -185,13 +215,16 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
         tank.rho[:nf] = fresh[:nf]
     elif r.mass_conservation:
         drhodt[:] = core.continuity(tank.m, x_t, v_t, pi, pj, f)
+    clock.lap("density")
     # 4 pressure: Eq. (8) (with modified pressure: its dynamic part)
     if r.pressure:
         tank.p[:nf] = core.tait_eos(tank.rho[:nf], phys.rho0, cst.b, phys.gamma)
+    clock.lap("pressure")
     # 2 boundary conditions: type II wall particles take the fluid's pressure
     if num.boundary == "type2":
         core.adami_walls(nf, phys.rho0, cst.b, phys.gamma, cst.g_wall, int(num.wall == "no_slip"),
                          x_t, v_t, tank.rho, tank.p, pi, pj, w)
+    clock.lap("boundaries")
     # 7 surface forces: pressure gradient, then the viscous terms
     dvdt[:] = 0.0
     acc = dvdt.T
@@ -214,6 +247,7 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
             core.lj_force(cst.lj_d, cst.lj_r0, x_t, lj_i, lj_j, nf, acc)
     # 9 energy equation: skipped (isothermal)
     # 10 momentum equation: dv/dt is the sum of the terms above (fluid rows are used)
+    clock.lap("forces")
     return int(pi.size)
 
 
@@ -430,6 +464,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
         n_pairs = evaluate(case, cst, tank, dvdt, drhodt)
         record()
     bar = Progress(num.t_end, enabled=progress)
+    clock = StageClock()
     loop_start, first_step, first_pair_steps = time.perf_counter(), step, pair_steps
     with deferred_interrupt() as interrupted:
         while t < num.t_end - 1e-12:
@@ -452,6 +487,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                 output_times.append(t)
                 n_output += 1
                 next_output += case.output.interval
+            clock.lap("output")
             # 11 time step from the CFL condition
             dt, limit = core.cfl_dt(num.courant, cst.h, cst.c0, case.physics.viscosity
                                     if r.morris_viscosity else 0.0, tank.v[:nf].T, dvdt[:nf].T)
@@ -459,6 +495,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                 dt, limit = num.fixed_dt, 0
             dt_limits[int(limit)] = dt_limits.get(int(limit), 0) + 1
             dt_range = [min(dt_range[0], dt), max(dt_range[1], dt)]
+            clock.lap("time_step")
             # 13 accuracy: no NaN, nobody out of the domain, no dt collapse. A NaN anywhere
             # makes dt NaN, so the step is checked every time and the fields every 10 steps.
             if r.accuracy and (step % CHECK_EVERY == 0 or not dt >= num.dt_floor):
@@ -467,6 +504,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                     np.copyto(good[k], a)
                 good_step = step
             dt = min(dt, num.t_end - t)
+            clock.lap("accuracy")
             try:
                 # 11 time integration
                 if num.integrator == "leapfrog":
@@ -479,7 +517,8 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                         if continuity:
                             np.copyto(fluid_rho, rho_save)
                             core.euler_step(0.5 * dt, fluid_drho, fluid_rho)
-                    n_pairs = evaluate(case, cst, tank, dvdt, drhodt)
+                    clock.lap("integration")
+                    n_pairs = evaluate(case, cst, tank, dvdt, drhodt, clock)
                     if step == 0:
                         np.copyto(v_save, fluid_v)
                         np.copyto(rho_save, fluid_rho)
@@ -491,10 +530,12 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                         if continuity:
                             core.euler_step(dt, fluid_drho, rho_save)
                     core.euler_step(dt, v_save, fluid_x)
+                    clock.lap("integration")
                     if reflect:                                     # 2 collisions with the walls
                         np.copyto(fluid_v, v_save)
                         bounces += _reflect(normals, offsets, num.restitution, tank)
                         np.copyto(v_save, fluid_v)
+                        clock.lap("boundaries")
                 else:
                     # predictor to t + dt/2 with the last rates, evaluate 2-10 there, corrector
                     np.copyto(x_save, fluid_x)
@@ -504,9 +545,11 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                     core.euler_step(0.5 * dt, fluid_a, fluid_v)
                     if continuity:
                         core.euler_step(0.5 * dt, fluid_drho, fluid_rho)
+                    clock.lap("integration")
                     if reflect:
                         bounces += _reflect(normals, offsets, num.restitution, tank)
-                    n_pairs = evaluate(case, cst, tank, dvdt, drhodt)
+                        clock.lap("boundaries")
+                    n_pairs = evaluate(case, cst, tank, dvdt, drhodt, clock)
                     # v1 = v0 + dt a(1/2); x1 = x0 + dt (v0 + dt/2 a(1/2));
                     # rho1 = rho0 + dt drho(1/2)
                     np.copyto(fluid_v, v_save)
@@ -517,8 +560,10 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
                     if continuity:
                         np.copyto(fluid_rho, rho_save)
                         core.euler_step(dt, fluid_drho, fluid_rho)
+                    clock.lap("integration")
                     if reflect:
                         bounces += _reflect(normals, offsets, num.restitution, tank)
+                        clock.lap("boundaries")
             except FortranError:
                 check_or_stop(dt)  # a search that cannot grid the cloud: name what flew off
                 raise
@@ -528,6 +573,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
             if step % 10 == 0:
                 record()
                 bar.update(step, t, f"dt = {dt:.2e} s")
+            clock.lap("output")
         if frame_times and t >= frame_times[0] - 1e-9:
             frame()
         record()
@@ -556,6 +602,10 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
         "loop_time_s": loop_time,
         "particle_steps_per_s": nf * (step - first_step) / loop_time if loop_time > 0 else 0.0,
         "ns_per_pair": 1e9 * loop_time / max(pair_steps - first_pair_steps, 1),
+        "pairs_per_step": (pair_steps - first_pair_steps) / max(step - first_step, 1),
+        "stage_time_s": clock.seconds,
+        "stage_us_per_step": {k: 1e6 * v / max(step - first_step, 1)
+                              for k, v in clock.seconds.items()},
         "resumed_at_step": first_step if resume else None,
         "dt_limited_by": {"acoustic": dt_limits.get(1, 0), "viscous": dt_limits.get(2, 0),
                           "force": dt_limits.get(3, 0), "fixed": dt_limits.get(0, 0)},

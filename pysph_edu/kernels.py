@@ -88,12 +88,19 @@ def kernel(name: str, r: ArrayLike, h: float, dim: int = 2) -> tuple[NDArray, ND
 
 
 def pair_kernels(kernel_id: int, x_t: NDArray, h: float, pair_i: NDArray,
-                 pair_j: NDArray) -> tuple[NDArray, NDArray]:
+                 pair_j: NDArray, out: tuple[NDArray, NDArray] | None = None,
+                 ) -> tuple[NDArray, NDArray]:
     """W_ab and F_ab = (1/r) dW/dr for a 1-based pair list (Fortran ``pair_kernels``).
 
-    ``x_t`` is the (dim, n) Fortran-ordered view of the positions. An empty
-    pair list gives empty arrays (f2py cannot return arrays of size zero).
+    ``x_t`` is the (dim, n) Fortran-ordered view of the positions. With
+    ``out`` (two float64 arrays of at least as many entries as pairs, such as
+    a :class:`~pysph_edu.search.PairBuffer`'s ``w`` and ``f``), the values
+    are written into their first entries and views of those are returned.
+    An empty pair list gives empty arrays (f2py cannot return arrays of size zero).
     """
-    if pair_i.size == 0:
+    n_pairs = int(pair_i.size)
+    if n_pairs == 0:
         return np.zeros(0), np.zeros(0)
-    return core.pair_kernel_values(kernel_id, x_t, float(h), pair_i, pair_j)
+    w, f = (np.empty(n_pairs), np.empty(n_pairs)) if out is None else \
+        (out[0][:n_pairs], out[1][:n_pairs])
+    return core.pair_kernel_values(kernel_id, x_t, float(h), pair_i, pair_j, w, f)

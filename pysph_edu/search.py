@@ -53,13 +53,39 @@ def find_pairs(
     return first - 1, second - 1
 
 
+class PairBuffer:
+    """Room for a pair list and its kernel values, kept by a time loop from step to step.
+
+    ``pair_i``, ``pair_j`` (1-based int32), ``w`` and ``f`` (float64) all have
+    ``capacity`` entries. The Fortran routines write into them in place, so a
+    step allocates nothing; :meth:`grow` makes room when a list outgrows them.
+    """
+
+    def __init__(self, capacity: int) -> None:
+        self.grow(capacity)
+
+    @property
+    def capacity(self) -> int:
+        return int(self.pair_i.size)
+
+    def grow(self, capacity: int) -> None:
+        capacity = max(int(capacity), 16)
+        self.pair_i = np.zeros(capacity, dtype=np.int32)
+        self.pair_j = np.zeros(capacity, dtype=np.int32)
+        self.w = np.zeros(capacity)
+        self.f = np.zeros(capacity)
+
+
 def _find_pairs_fortran(
     x: NDArray, r_cut: float, method: str, capacity: int | None = None,
-    n_active: int | None = None,
+    n_active: int | None = None, buffer: PairBuffer | None = None,
 ) -> tuple[NDArray, NDArray]:
     """The search as Fortran wants it: 1-based int32 pair arrays.
 
     With ``n_active``, pairs of two particles beyond the first n_active are left out.
+    With ``buffer``, the list is written into it (grown by a quarter more than
+    needed when it overflows) and the arrays returned are views of it, valid
+    until the next search into the same buffer.
     """
     if method not in SEARCH_METHODS:
         raise ValueError(f"unknown search {method!r}; allowed: {', '.join(SEARCH_METHODS)}")
@@ -68,19 +94,23 @@ def _find_pairs_fortran(
     n, dim = x.shape
     # about 10 pairs per particle in a 2D fluid (h = 1.3 dx): room for 16 per dimension,
     # and an exact second try when a denser cloud overflows it
-    max_pairs = capacity if capacity is not None else max(16, 8 * n * dim)
+    own = buffer is None
+    buf = PairBuffer(capacity if capacity is not None else max(16, 8 * n * dim)) \
+        if own else buffer
     active = n if n_active is None else int(n_active)
     for _ in range(2):
-        pair_i, pair_j, n_pairs, status = core.find_pairs(
-            SEARCH_METHODS[method], x.T, float(r_cut), active, int(max_pairs)
+        buf.pair_i, buf.pair_j, n_pairs, status = core.find_pairs(
+            SEARCH_METHODS[method], x.T, float(r_cut), active, buf.pair_i, buf.pair_j
         )
         if status == STATUS_OVERFLOW:
-            max_pairs = int(n_pairs)  # the routine counted how many it needs
+            # the routine counted how many it needs: exactly that for a one-off list,
+            # a quarter more for one that a time loop keeps
+            buf.grow(n_pairs if own else int(1.25 * n_pairs) + 64)
             continue
         check("find_pairs", status, f"method={method}, r_cut={r_cut}")
-        if 2 * n_pairs < max_pairs:  # mostly empty: keep only what was found
-            return pair_i[:n_pairs].copy(), pair_j[:n_pairs].copy()
-        return pair_i[:n_pairs], pair_j[:n_pairs]
+        if own and 2 * n_pairs < buf.capacity:  # mostly empty: keep only what was found
+            return buf.pair_i[:n_pairs].copy(), buf.pair_j[:n_pairs].copy()
+        return buf.pair_i[:n_pairs], buf.pair_j[:n_pairs]
     check("find_pairs", status, "the pair list overflowed twice")
     raise AssertionError("unreachable")
 

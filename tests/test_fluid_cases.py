@@ -84,3 +84,20 @@ def test_dam_break_writes_histories_and_snapshots(dam_break) -> None:
     assert len(snaps) >= 17
     last = np.load(snaps[-1])
     assert last["x"].dtype == np.float64 and last["x"].shape[1] == 2
+
+
+def test_dam_break_books_its_loop_time_to_the_stages(dam_break) -> None:
+    """summary.json says which routine the time went to; the stages add up to the loop."""
+    s = dam_break.summary
+    assert set(s["stage_time_s"]) == set(fluid.STAGES)
+    booked = sum(s["stage_time_s"].values())
+    assert 0.9 * s["loop_time_s"] <= booked <= s["loop_time_s"] * 1.000001
+    for stage in ("search", "kernels", "density", "pressure", "boundaries", "forces",
+                  "integration", "output"):
+        assert s["stage_time_s"][stage] > 0.0, stage
+    # the pair loops (search, kernels, forces) are where a step goes
+    pair_work = sum(s["stage_time_s"][k] for k in ("search", "kernels", "density", "forces"))
+    assert pair_work > 0.5 * booked
+    us = s["stage_us_per_step"]["forces"]
+    assert us == pytest.approx(1e6 * s["stage_time_s"]["forces"] / s["steps"])
+    assert s["pairs_per_step"] > 5 * s["particles"]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pysph_edu._fortran import core
-from pysph_edu.kernels import KERNEL_IDS, kernel
+from pysph_edu.kernels import KERNEL_IDS, kernel, pair_kernels
 from pysph_edu.search import _find_pairs_fortran
 
 from .conftest import lattice
@@ -15,7 +15,7 @@ from .conftest import lattice
 def pairs_and_kernels(x: np.ndarray, h: float, name: str = "cubic_spline"):
     x = np.ascontiguousarray(x)
     pi, pj = _find_pairs_fortran(x, 2 * h, "grid")
-    w, f = core.pair_kernel_values(KERNEL_IDS[name], x.T, h, pi, pj)
+    w, f = pair_kernels(KERNEL_IDS[name], x.T, h, pi, pj)
     return pi, pj, w, f
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pysph_edu._fortran import core
-from pysph_edu.kernels import KERNEL_IDS
+from pysph_edu.kernels import KERNEL_IDS, pair_kernels
 from pysph_edu.search import _find_pairs_fortran, neighbour_lists
 
 from .conftest import lattice
@@ -131,7 +131,7 @@ def test_every_returned_array_is_float64() -> None:
     x = lattice(6, dx)
     lists, v, f, c = operator(x, dx)
     w, dwdr, _ = core.kernel_values(2, 2, np.linspace(0, 1, 7), 0.5)
-    w_pairs, f_pairs = core.pair_kernel_values(2, x.T, 0.1, *_find_pairs_fortran(x, 0.25, "grid"))
+    w_pairs, f_pairs = pair_kernels(2, x.T, 0.1, *_find_pairs_fortran(x, 0.25, "grid"))
     lap = core.temperature_laplacian(x[:, 0].copy(), lists.start, lists.neighbour, c)
     c_star, _ = core.cspm_weights(x.T, v, lists.start, lists.neighbour, f, c)
     ghosts = core.mirror_temperatures(np.ones(3), np.array([1, 2], dtype=np.int32),

@@ -7,7 +7,8 @@ import pytest
 
 from pysph_edu import find_pairs
 from pysph_edu._fortran import STATUS_OVERFLOW, core
-from pysph_edu.search import neighbour_lists
+from pysph_edu.kernels import KERNEL_IDS, pair_kernels
+from pysph_edu.search import PairBuffer, _find_pairs_fortran, neighbour_lists
 
 from .conftest import lattice
 
@@ -62,7 +63,8 @@ def test_overflow_is_reported_and_never_written_past() -> None:
     x = lattice(10, 1.0)
     n_expected = len(brute_force(x, 1.5))  # 9*10*2 + 9*9*2 = 342
     assert n_expected == 342
-    pair_i, pair_j, n_pairs, status = core.find_pairs(2, x.T, 1.5, x.shape[0], 50)
+    pair_i, pair_j, n_pairs, status = core.find_pairs(2, x.T, 1.5, x.shape[0],
+                                                      np.zeros(50, np.int32), np.zeros(50, np.int32))
     assert status == STATUS_OVERFLOW
     assert n_pairs == 342  # the size the list needs
     assert pair_i.size == 50 and pair_j.size == 50
@@ -90,3 +92,26 @@ def test_bad_input_is_rejected() -> None:
         find_pairs(np.zeros((3, 2)), 0.0)
     with pytest.raises(ValueError, match="unknown search"):
         find_pairs(np.zeros((3, 2)), 1.0, method="octree")
+
+
+def test_a_time_loop_buffer_is_written_in_place_and_grown_when_too_small(rng) -> None:
+    """The pair list and kernel values land in the caller's arrays (no hidden copy)."""
+    x = rng.uniform(0.0, 1.0, size=(400, 2))
+    expected = as_set(find_pairs(x, 0.12, "direct"))
+    buf = PairBuffer(10)  # far too small: the first search grows it
+    pi, pj = _find_pairs_fortran(x, 0.12, "grid", buffer=buf)
+    assert buf.capacity >= 1.25 * len(expected)
+    assert as_set((pi - 1, pj - 1)) == expected
+    assert np.shares_memory(pi, buf.pair_i) and np.shares_memory(pj, buf.pair_j)
+    first_i = buf.pair_i
+    y = x + rng.uniform(-0.01, 0.01, size=x.shape)  # the next step: same buffer, new pairs
+    pi2, pj2 = _find_pairs_fortran(y, 0.12, "grid", buffer=buf)
+    assert buf.pair_i is first_i
+    assert as_set((pi2 - 1, pj2 - 1)) == as_set(find_pairs(y, 0.12, "direct"))
+    x_t = np.ascontiguousarray(y).T
+    w, f = pair_kernels(KERNEL_IDS["cubic_spline"], x_t, 0.06, pi2, pj2, out=(buf.w, buf.f))
+    assert np.shares_memory(w, buf.w) and np.shares_memory(f, buf.f)
+    w_new, f_new = pair_kernels(KERNEL_IDS["cubic_spline"], x_t, 0.06, pi2, pj2)
+    np.testing.assert_array_equal(buf.w[: pi2.size], w_new)
+    np.testing.assert_array_equal(buf.f[: pi2.size], f_new)
+    assert np.all(w_new > 0)
