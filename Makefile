@@ -43,6 +43,7 @@ validate: setup
 
 bench: setup
 	$(BIN)/python benchmarks/bench_heat.py
+	$(BIN)/python benchmarks/bench_fluid.py
 	$(BIN)/python benchmarks/bench_search.py --out $(OUT)/bench
 	$(BIN)/python benchmarks/bench_memory.py
 

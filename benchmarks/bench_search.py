@@ -4,7 +4,8 @@
 
 Particles sit on a jittered lattice of spacing dx (as a fluid does) with
 r_cut = 2.6 dx (h = 1.3 dx, a support of 2h). Prints the median of several
-runs, the time per particle, the crossover where the grid wins, the peak
+rounds (each a batch of calls into a pair list allocated once, as the time
+loop does), the time per particle, the crossover where the grid wins, the peak
 resident memory of a process that searches N particles, and writes a log-log
 plot.
 """
@@ -13,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -33,45 +33,75 @@ def cloud(n: int, seed: int = 0) -> tuple[np.ndarray, float]:
     return np.ascontiguousarray(x), 2.6 * dx
 
 
-def timed(method: str, x: np.ndarray, r_cut: float, repeat: int) -> tuple[float, int]:
-    from pysph_edu.search import _find_pairs_fortran
+class Searcher:
+    """One cloud searched as a time loop searches it: into a pair list kept from
+    call to call (the first call, which sizes that list, is not timed)."""
 
-    times, pairs = [], 0
-    for _ in range(repeat):
+    def __init__(self, method: str, x: np.ndarray, r_cut: float) -> None:
+        from pysph_edu.search import PairBuffer, _find_pairs_fortran
+
+        self._search = _find_pairs_fortran
+        self.method, self.x, self.r_cut = method, x, r_cut
+        self.buffer = PairBuffer(16)
         t0 = time.perf_counter()
-        pi, _ = _find_pairs_fortran(x, r_cut, method)
-        times.append(time.perf_counter() - t0)
-        pairs = int(pi.size)
-    return statistics.median(times), pairs
+        self.pairs = int(self.call()[0].size)
+        self.first = time.perf_counter() - t0
+
+    def call(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._search(self.x, self.r_cut, self.method, buffer=self.buffer)
+
+    def batch(self, seconds: float) -> float:
+        """Time per call over a batch of calls lasting about ``seconds`` (at least one)."""
+        k = max(1, min(500, int(seconds / max(self.first, 1e-9))))
+        t0 = time.perf_counter()
+        for _ in range(k):
+            self.call()
+        return (time.perf_counter() - t0) / k
+
+
+def timed(method: str, x: np.ndarray, r_cut: float, repeat: int) -> tuple[float, int]:
+    """Median time of one search over ``repeat`` calls, and the pairs found."""
+    s = Searcher(method, x, r_cut)
+    return statistics.median(s.batch(0.0) for _ in range(repeat)), s.pairs
 
 
 def peak_memory(n: int) -> float:
-    """Peak resident memory (MiB) of a fresh process that builds and searches n particles."""
+    """Peak resident memory (MiB) of a fresh process that builds and searches n particles.
+
+    Read from the kernel's high-water mark of the child's own memory (VmHWM):
+    getrusage would also count the parent's memory at the fork.
+    """
     code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r});"
-            "import bench_search as b, resource;"
+            "import bench_search as b;"
             f"x, r = b.cloud({n}); b.timed('grid', x, r, 1);"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+            "print([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
-    return int(out.split()[-1]) / 1024.0
+    return int(out.split()[-2]) / 1024.0
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--max-n", type=int, default=1_000_000)
     parser.add_argument("--out", default="out/bench")
+    parser.add_argument("--rounds", type=int, default=9)
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, one core")
     sizes = [n for n in (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
              if n <= args.max_n]
     baseline = peak_memory(100)
+    # The grid search of every size in rounds, each size once per round (a batch
+    # of calls lasting about 20 ms): the median over rounds is not thrown by a
+    # slow second of a shared machine, whichever size it falls on.
+    grids = [Searcher("grid", *cloud(n)) for n in sizes]
+    rounds = [[g.batch(0.02) for g in grids] for _ in range(args.rounds)]
     rows = []
+    print(f"grid: median of {args.rounds} rounds; direct: median of 3 calls")
     print(f"{'N':>9} {'pairs':>10} {'grid (s)':>10} {'grid ns/particle':>17} {'direct (s)':>11} "
           f"{'direct ns/particle':>19} {'peak MiB':>9} {'bytes/particle':>15}")
-    for n in sizes:
-        x, r_cut = cloud(n)
-        repeat = 5 if n <= 100_000 else 3
-        t_grid, pairs = timed("grid", x, r_cut, repeat)
+    for k, (n, g) in enumerate(zip(sizes, grids, strict=True)):
+        x, r_cut, pairs = g.x, g.r_cut, g.pairs
+        t_grid = statistics.median(r[k] for r in rounds)
         t_direct = timed("direct", x, r_cut, 3)[0] if n <= 30_000 else float("nan")
         mem = peak_memory(n)
         rows.append((x.shape[0], pairs, t_grid, t_direct, mem))
@@ -103,7 +133,6 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / "search_scaling.png", dpi=120, bbox_inches="tight")
     print(f"plot: {out / 'search_scaling.png'}")
-    _ = resource  # (the peak memory comes from the child processes)
 
 
 if __name__ == "__main__":
