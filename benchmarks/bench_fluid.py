@@ -63,8 +63,9 @@ def main() -> None:
     print(f"{'time per step (us)':<20}" + "".join(f"{lab:>18}" for lab in labels))
     totals = {lab: sum(stages[lab].values()) for lab in labels}
     for k in fluid.STAGES:
-        print(f"{k:<20}" + "".join(f"{stages[lab][k]:>10.1f} ({100 * stages[lab][k] / totals[lab]:>4.1f} %)"
-                                   for lab in labels))
+        cells = (f"{stages[lab][k]:>10.1f} ({100 * stages[lab][k] / totals[lab]:>4.1f} %)"
+                 for lab in labels)
+        print(f"{k:<20}" + "".join(cells))
     print(f"{'step':<20}" + "".join(f"{totals[lab]:>10.1f}        " for lab in labels))
     print("search: grid search; kernels: W and F per pair; density: continuity (Eq. 9); "
           "pressure: Tait (Eq. 8);\nboundaries: Adami walls and the backstop reflection; "

@@ -3,9 +3,9 @@
     python benchmarks/bench_memory.py [--particles 1000000]
 
 Builds the dam break at the spacing that gives the asked number of fluid
-particles, evaluates one step (search, kernels, density, pressure, walls,
-forces) in a fresh process, and prints its time, the pairs, and the peak
-resident memory (target: within 4 GiB).
+particles, evaluates a step (search, kernels, density, pressure, walls,
+forces) twice in a fresh process, and prints the time of a step, the pairs,
+and the peak resident memory (target: within 4 GiB).
 """
 
 from __future__ import annotations
@@ -25,8 +25,11 @@ cst = fluid.constants(c, tank.dx)
 dvdt, drhodt = np.zeros_like(tank.x), np.zeros(tank.n)
 t0 = time.perf_counter()
 pairs = fluid.evaluate(c, cst, tank, dvdt, drhodt)
-dt = time.perf_counter() - t0
-print(tank.n_fluid, tank.n, pairs, dt, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+t1 = time.perf_counter()
+fluid.evaluate(c, cst, tank, dvdt, drhodt)
+t2 = time.perf_counter()
+print(tank.n_fluid, tank.n, pairs, t1 - t0, t2 - t1,
+      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 
@@ -38,11 +41,13 @@ def main() -> None:
     per_side = round(math.sqrt(args.particles / 2))
     out = subprocess.run([sys.executable, "-c", CHILD.format(dx=a / per_side)],
                          capture_output=True, text=True, check=True).stdout.split()
-    n_fluid, n, pairs, seconds, rss_kb = int(out[0]), int(out[1]), int(out[2]), float(out[3]), \
-        int(out[4])
+    n_fluid, n, pairs = int(out[0]), int(out[1]), int(out[2])
+    first, second, rss_kb = float(out[3]), float(out[4]), int(out[5])
     print(f"dam break, {n_fluid:,} fluid + {n - n_fluid:,} wall particles, {pairs:,} pairs")
-    print(f"one step: {seconds:.2f} s; peak resident memory {rss_kb / 2**20:.2f} GiB "
-          f"({rss_kb * 1024 / n:.0f} bytes per particle); target: within 4 GiB")
+    print(f"one step (search, kernels, density, pressure, walls, forces): {second:.2f} s "
+          f"({first:.2f} s for the first, which also allocates the pair list)")
+    print(f"peak resident memory {rss_kb / 2**20:.2f} GiB ({rss_kb * 1024 / n:.0f} bytes per "
+          "particle); target: within 4 GiB")
     _ = resource
 
 

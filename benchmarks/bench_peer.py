@@ -102,8 +102,8 @@ def main() -> int:
             peer.append(first if k == 0 and first["setup"] < 1.0 else
                         run_pysph(exe, args.tf, f"{tmp}/pysph"))
             ours.append(run_ours(args.tf, f"{tmp}/ours"))
-            print(f"round {k + 1}: PySPH {peer[-1]['wall']:.2f} s, pysph-edu {ours[-1]['wall']:.2f} s",
-                  flush=True)
+            print(f"round {k + 1}: PySPH {peer[-1]['wall']:.2f} s, "
+                  f"pysph-edu {ours[-1]['wall']:.2f} s", flush=True)
     med = statistics.median
     s = ours[-1]["summary"]
     p_wall, o_wall = med(r["wall"] for r in peer), med(r["wall"] for r in ours)

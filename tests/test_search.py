@@ -63,8 +63,8 @@ def test_overflow_is_reported_and_never_written_past() -> None:
     x = lattice(10, 1.0)
     n_expected = len(brute_force(x, 1.5))  # 9*10*2 + 9*9*2 = 342
     assert n_expected == 342
-    pair_i, pair_j, n_pairs, status = core.find_pairs(2, x.T, 1.5, x.shape[0],
-                                                      np.zeros(50, np.int32), np.zeros(50, np.int32))
+    room = np.zeros(50, np.int32), np.zeros(50, np.int32)
+    pair_i, pair_j, n_pairs, status = core.find_pairs(2, x.T, 1.5, x.shape[0], *room)
     assert status == STATUS_OVERFLOW
     assert n_pairs == 342  # the size the list needs
     assert pair_i.size == 50 and pair_j.size == 50
@@ -115,3 +115,17 @@ def test_a_time_loop_buffer_is_written_in_place_and_grown_when_too_small(rng) ->
     np.testing.assert_array_equal(buf.w[: pi2.size], w_new)
     np.testing.assert_array_equal(buf.f[: pi2.size], f_new)
     assert np.all(w_new > 0)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("method", ["direct", "grid"])
+def test_pairs_of_two_fixed_particles_are_left_out(rng, dim: int, method: str) -> None:
+    """With n_active, a pair needs one of the first n_active particles (the fluid);
+    fixed ones (walls) are mixed among them in space, as at a wall."""
+    x = rng.uniform(0.0, 1.0, size=(300, dim))
+    r_cut = 0.25 if dim > 1 else 0.02
+    n_active = 110
+    want = {(i, j) for i, j in brute_force(x, r_cut) if i < n_active}
+    assert 0 < len(want) < len(brute_force(x, r_cut))
+    pi, pj = _find_pairs_fortran(np.ascontiguousarray(x), r_cut, method, n_active=n_active)
+    assert as_set((pi - 1, pj - 1)) == want
