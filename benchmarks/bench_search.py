@@ -13,7 +13,6 @@ plot.
 from __future__ import annotations
 
 import argparse
-import platform
 import statistics
 import subprocess
 import sys
@@ -21,6 +20,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from pysph_edu._fortran import build_info
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_heat import cpu_name  # noqa: E402
 
 
 def cloud(n: int, seed: int = 0) -> tuple[np.ndarray, float]:
@@ -86,7 +90,9 @@ def main() -> None:
     parser.add_argument("--out", default="out/bench")
     parser.add_argument("--rounds", type=int, default=9)
     args = parser.parse_args()
-    print(f"machine: {platform.processor() or platform.machine()}, one core")
+    info = build_info()
+    print(f"machine: {cpu_name()}, one core (serial)")
+    print(f"compiler: {info['compiler']}; options: {info['compiler_options']}")
     sizes = [n for n in (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
              if n <= args.max_n]
     baseline = peak_memory(100)
@@ -111,9 +117,23 @@ def main() -> None:
     per = [1e9 * r[2] / r[0] for r in rows]
     print(f"grid time per particle varies by a factor {max(per) / min(per):.2f} from "
           f"{rows[0][0]:,} to {rows[-1][0]:,} particles")
-    cross = [r[0] for r in rows if r[3] == r[3] and r[3] > r[2]]
-    print(f"the grid is faster than the direct search from N = {min(cross):,} on"
-          if cross else "the direct search was never slower in this range")
+    # where the grid starts to win: small clouds, both searches, median of many calls
+    small = []
+    for n_small in (16, 36, 64, 144, 256, 576, 1024):
+        x, r_cut = cloud(n_small)
+        grid, direct = Searcher("grid", x, r_cut), Searcher("direct", x, r_cut)
+        small.append((x.shape[0], statistics.median(grid.batch(0.005) for _ in range(9)),
+                      statistics.median(direct.batch(0.005) for _ in range(9))))
+    print("small clouds, time of one search (median of 9 batches):")
+    print(f"{'N':>9} {'grid (us)':>10} {'direct (us)':>12}")
+    for n_small, g, d in small:
+        print(f"{n_small:>9} {1e6 * g:>10.1f} {1e6 * d:>12.1f}")
+    both = [(n_small, g, d) for n_small, g, d in small] + \
+        [(r[0], r[2], r[3]) for r in rows if r[3] == r[3]]
+    cross = next((both[k][0] for k in range(len(both))
+                  if all(g < d for _, g, d in both[k:])), None)
+    print(f"crossover: the grid is faster than the direct search from N = {cross:,} on"
+          if cross else "crossover: the direct search was not always slower in this range")
     import matplotlib
 
     matplotlib.use("Agg")
