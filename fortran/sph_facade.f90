@@ -98,38 +98,38 @@ contains
   !> a wrong index is an error the caller sees, not a write somewhere in memory.
   pure integer function indices_in(idx, n) result(status)
     integer, intent(in) :: idx(:), n
-    integer :: k, lo, hi
-    status = status_ok
-    lo = 1
-    hi = 1
-    do k = 1, size(idx)  ! one pass, an integer reduction: it vectorises
-      lo = min(lo, idx(k))
-      hi = max(hi, idx(k))
+    integer :: k, bad
+    bad = 0
+    do k = 1, size(idx)  ! one pass, a count of compares: it vectorises (a min/max would not)
+      bad = bad + merge(1, 0, idx(k) < 1 .or. idx(k) > n)
     end do
-    if (lo < 1 .or. hi > n) status = status_bad_argument
+    status = merge(status_bad_argument, status_ok, bad > 0)
   end function indices_in
 
   !> indices_in for both halves of a pair list, in one pass over them.
   pure integer function pairs_in(pair_i, pair_j, n) result(status)
     integer, intent(in) :: pair_i(:), pair_j(:), n
-    integer :: k, lo, hi
-    status = status_ok
-    lo = 1
-    hi = 1
-    do k = 1, min(size(pair_i), size(pair_j))  ! an integer reduction: it vectorises
-      lo = min(lo, pair_i(k), pair_j(k))
-      hi = max(hi, pair_i(k), pair_j(k))
+    integer :: k, bad
+    bad = 0
+    do k = 1, min(size(pair_i), size(pair_j))  ! a count of compares: it vectorises
+      bad = bad + merge(1, 0, pair_i(k) < 1 .or. pair_i(k) > n .or. pair_j(k) < 1 &
+                              .or. pair_j(k) > n)
     end do
-    if (lo < 1 .or. hi > n) status = status_bad_argument
+    status = merge(status_bad_argument, status_ok, bad > 0)
   end function pairs_in
 
   !> status_ok for compressed rows that start at 1, never decrease, end inside `neighbour`,
   !> and name particles 1 .. n only.
   pure integer function rows_in(start, neighbour, n) result(status)
     integer, intent(in) :: start(:), neighbour(:), n
+    integer :: k, bad
     status = status_bad_argument
     if (start(1) /= 1 .or. start(size(start)) - 1 > size(neighbour)) return
-    if (any(start(2:) < start(:size(start) - 1))) return
+    bad = 0
+    do k = 1, size(start) - 1  ! a count of decreasing offsets: it vectorises
+      bad = bad + merge(1, 0, start(k + 1) < start(k))
+    end do
+    if (bad > 0) return
     status = indices_in(neighbour(:start(size(start)) - 1), n)
   end function rows_in
 
@@ -302,10 +302,12 @@ contains
     integer, intent(in) :: start(n_rows + 1), neighbour(n_entries)
     real(dp), intent(out) :: lap(n_rows)
     integer, intent(out) :: status
-    lap = 0.0_dp
     status = rows_in(start, neighbour, n)
     if (status == status_ok .and. n_rows > n) status = status_bad_argument
-    if (status /= status_ok) return
+    if (status /= status_ok) then
+      lap = 0.0_dp
+      return
+    end if
     call core_laplacian(a_field, start, neighbour, c, lap)
   end subroutine laplacian
 

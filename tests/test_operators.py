@@ -153,3 +153,32 @@ def test_every_returned_array_is_float64() -> None:
     for arr in (w, dwdr, w_pairs, f_pairs, f, c, lap, c_star, ghosts):
         assert arr.dtype == np.float64
     assert isinstance(core.largest_change(dt=1.0, rate=lap), float)
+
+
+@pytest.mark.parametrize("n_rows", [1, 3, 4, 5, 8, 11])
+def test_laplacian_is_the_row_by_row_sum_bit_for_bit(n_rows: int) -> None:
+    """sph_energy::laplacian sums four rows at a time; each row, term after term in its own
+    order, must still give exactly the plain loop's sum, for ragged and empty rows too."""
+    rng = np.random.default_rng(n_rows)
+    n = n_rows + 6
+    lengths = rng.integers(1, 9, n_rows)
+    if n_rows > 1:
+        lengths[n_rows // 2] = 0  # an empty row (f2py passes no empty array: not the only one)
+    start = np.concatenate([[1], 1 + np.cumsum(lengths)]).astype(np.int32)
+    neighbour = rng.integers(1, n + 1, int(lengths.sum())).astype(np.int32)
+    c = rng.normal(size=neighbour.size)
+    a_field = rng.normal(size=n) * 100.0
+    lap, status = core.laplacian(a_field=a_field, start=start, neighbour=neighbour, c=c)
+    assert status == 0
+    expected = np.zeros(n_rows)
+    for a in range(n_rows):
+        s = 0.0
+        for k in range(start[a] - 1, start[a + 1] - 1):
+            s = s + c[k] * (a_field[a] - a_field[neighbour[k] - 1])
+        expected[a] = s
+    assert np.array_equal(lap, expected)
+    for bad in (0, n + 1):  # a neighbour index out of range, in any row, is refused
+        wrong = neighbour.copy()
+        wrong[rng.integers(0, wrong.size)] = bad
+        lap, status = core.laplacian(a_field=a_field, start=start, neighbour=wrong, c=c)
+        assert status != 0 and np.all(lap == 0.0)
