@@ -109,13 +109,15 @@ contains
   !> indices_in for both halves of a pair list, in one pass over them.
   pure integer function pairs_in(pair_i, pair_j, n) result(status)
     integer, intent(in) :: pair_i(:), pair_j(:), n
-    integer :: k, bad
-    bad = 0
-    do k = 1, min(size(pair_i), size(pair_j))  ! a count of compares: it vectorises
-      bad = bad + merge(1, 0, pair_i(k) < 1 .or. pair_i(k) > n .or. pair_j(k) < 1 &
-                              .or. pair_j(k) > n)
+    integer :: k, lo, hi
+    status = status_ok
+    lo = 1
+    hi = 1
+    do k = 1, min(size(pair_i), size(pair_j))  ! a min/max reduction: here it is the faster
+      lo = min(lo, pair_i(k), pair_j(k))
+      hi = max(hi, pair_i(k), pair_j(k))
     end do
-    status = merge(status_bad_argument, status_ok, bad > 0)
+    if (lo < 1 .or. hi > n) status = status_bad_argument
   end function pairs_in
 
   !> status_ok for compressed rows that start at 1, never decrease, end inside `neighbour`,
