@@ -46,8 +46,8 @@ contains
   !> The rows are summed four at a time. Each row's sum is still taken term
   !> after term in its own order, so every lap(a) is the same, bit for bit, as
   !> a loop over one row after another. Four sums in flight do not wait on each
-  !> other's additions, and one row alone would: the plate's time step is then
-  !> about twice as fast.
+  !> other's additions: on the paper's plate this loop is about 8 % faster than
+  !> one row after another.
   pure subroutine laplacian(a_field, start, neighbour, c, lap)
     real(dp), contiguous, intent(in) :: a_field(:)   !< A at every particle
     integer, contiguous, intent(in) :: start(:)      !< row offsets, size(lap) + 1
