@@ -92,6 +92,8 @@ def main() -> int:
     parser.add_argument("--out", default="out/validate_fluid")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
+    import pysph_edu.cli  # noqa: F401  (an editable install builds here once, not in each worker)
+
     items = [(label, spec, args.out) for label, spec in RUNS.items()]
     with ProcessPoolExecutor(args.workers) as pool:
         s = dict(pool.map(one, items))
@@ -155,8 +157,9 @@ def main() -> int:
         moved = ", ".join(f"{at(raw_x, t_, 3):.3f} dx at {t_:.0f} s"
                           for t_ in (1.0, 5.0, 10.0, 20.0) if t_ <= tt + 1e-9)
         print(f"  [info] the tank {what}, dx = 0.01 m: largest displacement {moved}; rms "
-              f"{100 * x['pressure_rms_error']:.3f} %, largest {100 * x['pressure_max_error']:.3f} %"
-              f" at {tt:.0f} s; kinetic energy {at(x['kinetic_energy_raw'], tt, 1):.2e} J")
+              f"{100 * x['pressure_rms_error']:.3f} %, largest "
+              f"{100 * x['pressure_max_error']:.3f} % at {tt:.0f} s; kinetic energy "
+              f"{at(x['kinetic_energy_raw'], tt, 1):.2e} J")
     for label in ("still_tank_eos_type1", "still_tank_eos_reflection"):
         x = s[label]
         print(f"  [info] full-EOS tank, {x['boundary']} walls 0.1 m above the water, 5 s: rms "
