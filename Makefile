@@ -2,6 +2,7 @@
 #   make demo      the paper's cases with their figures and reference comparisons
 #   make test      the regression tests (reduced sizes, a few minutes at most)
 #   make validate  the full-resolution validations, with the figures quoted in the issues
+#   make front-study  the dam break's front at three resolutions, three dissipations (~30 min)
 #   make bench     the speed benchmarks
 PYTHON ?= python3
 VENV ?= .venv
@@ -12,7 +13,7 @@ CHECKED ?= .venv-checked
 UNIT_TESTS := test_kernels.py test_search.py test_operators.py test_fluid_units.py \
 	test_reference.py test_properties.py
 
-.PHONY: demo test test-checked validate bench bench-peer setup lint clean
+.PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
 
 setup:
 	@PYTHON=$(PYTHON) VENV=$(VENV) ./scripts/bootstrap.sh
@@ -45,6 +46,10 @@ validate: setup
 	$(BIN)/python scripts/validate_fluid.py --out $(OUT)/validate_fluid || status=1; \
 	$(BIN)/python scripts/validate_sweep.py --out $(OUT)/validate_sweep --workers 2 || status=1; \
 	exit $$status
+
+# not a check: how the dam break's front converges under three choices of dissipation
+front-study: setup
+	$(BIN)/python scripts/front_study.py --out $(OUT)/front_study
 
 bench: setup
 	$(BIN)/python benchmarks/bench_heat.py
