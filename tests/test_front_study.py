@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -28,9 +29,14 @@ def test_each_variant_loads_with_the_settings_it_names(variant: str) -> None:
                                       "nu = 1e-3, no slip": 1.0e-3}[variant]
 
 
-def test_three_resolutions_coarse_to_fine_and_every_run_in_its_own_folder() -> None:
+def test_every_run_has_its_own_folder() -> None:
     labels = [front_study.label(v, n) for n in front_study.RESOLUTIONS
               for v in front_study.VARIANTS]
     assert len(set(labels)) == len(labels)
-    assert len(front_study.RESOLUTIONS) == 3
-    assert list(front_study.RESOLUTIONS) == sorted(set(front_study.RESOLUTIONS))
+
+
+def test_resolutions_are_three_increasing_counts() -> None:
+    assert front_study.resolutions("8,16,32") == (8, 16, 32)
+    for bad in ("32,64", "64,32,128", "0,16,32", "a,b,c", "8,16,32,64"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            front_study.resolutions(bad)
