@@ -11,7 +11,7 @@ import pytest
 from pysph_edu.case import load_case
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-front_study = pytest.importorskip("front_study")
+import front_study  # noqa: E402  (a script, not part of the package)
 
 
 @pytest.mark.parametrize("variant", sorted(front_study.VARIANTS))
