@@ -21,8 +21,9 @@ setup:
 demo: setup
 	$(BIN)/pysph-edu demo --out $(OUT)/demo
 
+# two processes (pytest-xdist), a line of progress at least every 45 s (tests/conftest.py)
 test: setup
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -n 2 tests
 	@$(MAKE) --no-print-directory test-checked
 
 # The unit tests again against a build with -fcheck=all and floating-point traps

@@ -8,41 +8,45 @@ flowchart and compares with the references:
     result = pysph_edu.run(case, out_dir="out/db")   # any problem, one driver
     pysph_edu.draw(result)                           # the paper's figures, into out/db
     pysph_edu.load("out/db").plot()                  # the same, from the folder alone
+
+The names below are loaded on first use (numpy, matplotlib and the compiled core
+are not imported by ``import pysph_edu`` itself), so that the ``pysph-edu``
+command answers Ctrl-C during its start-up in one line.
 """
 
 from __future__ import annotations
 
-from ._fortran import KERNEL_IDS, FortranError
-from .case import Case, CaseError, bundled_cases, load_case
-from .driver import run
-from .fluid import BlowUp, FluidResult
-from .heat import HeatResult
-from .kernels import kernel, support_factor
-from .output import package_version
-from .reference import plate_series
-from .results import Run, load, plot
-from .results import figures as draw
-from .search import find_pairs
+import importlib
+from typing import Any
 
-__version__: str = package_version()
+_PUBLIC = {
+    "KERNEL_IDS": "_fortran", "FortranError": "_fortran",
+    "Case": "case", "CaseError": "errors", "bundled_cases": "case", "load_case": "case",
+    "run": "driver", "BlowUp": "errors", "FluidResult": "fluid", "HeatResult": "heat",
+    "kernel": "kernels", "support_factor": "kernels", "plate_series": "reference",
+    "Run": "results", "load": "results", "plot": "results", "draw": "results",
+    "find_pairs": "search",
+}
+"""Each public name and the module that defines it (``draw`` is ``results.figures``)."""
 
-__all__ = [
-    "KERNEL_IDS",
-    "BlowUp",
-    "Case",
-    "CaseError",
-    "FluidResult",
-    "FortranError",
-    "HeatResult",
-    "Run",
-    "bundled_cases",
-    "draw",
-    "find_pairs",
-    "kernel",
-    "load",
-    "load_case",
-    "plate_series",
-    "plot",
-    "run",
-    "support_factor",
-]
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        from .output import package_version
+
+        return package_version()
+    if name in _PUBLIC:
+        module = importlib.import_module(f".{_PUBLIC[name]}", __name__)
+        value = getattr(module, "figures" if name == "draw" else name)
+        globals()[name] = value
+        return value
+    try:  # a submodule: pysph_edu.fluid, pysph_edu.progress, ...
+        return importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError:
+        raise AttributeError(f"module 'pysph_edu' has no attribute {name!r}") from None
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC, "__version__"])

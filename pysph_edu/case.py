@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import re
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
@@ -19,7 +18,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .errors import CaseError
 from .kernels import KERNEL_ALIASES, KERNEL_IDS, kernel_name, support_factor
+from .paths import NAME_RULE, is_safe_name
 from .search import SEARCH_METHODS
 
 FLOWCHART_ROUTINES: tuple[str, ...] = (
@@ -38,10 +39,6 @@ FLOWCHART_ROUTINES: tuple[str, ...] = (
     "accuracy",
 )
 """The 13 routines of the paper's flowchart (Fig. 8), in its order."""
-
-
-class CaseError(ValueError):
-    """A case file or override that cannot be run, with a message naming the key."""
 
 
 def _spec(default: Any, unit: str, doc: str, check: Callable[[Any], bool] | None = None,
@@ -64,17 +61,34 @@ def _non_negative(v: float) -> bool:
     return v >= 0
 
 
+def _temperature(v: float) -> bool:
+    """A temperature in degC: from absolute zero to a million degrees, so that sums and
+    squares of temperatures stay finite."""
+    return -273.15 <= v <= 1e6
+
+
+TEMPERATURE_RANGE = "-273.15 to 1e6"
+
+FLOAT_MOST = 1e12
+"""No float key may be larger than this in magnitude: products of a few keys stay finite."""
+
+FIGURE_TIMES_MOST = 16
+"""The most snapshots Fig. 12 / Fig. 14 draw (output.figure_times), one panel each."""
+
+
 def _safe_name(v: str) -> bool:
-    return bool(re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}", v))
+    return is_safe_name(v)
 
 
 @dataclass(frozen=True)
 class CaseInfo:
     name: str = _spec("heat_plate", "", "name of the case, used in outputs", _safe_name,
-                      "letters, digits and _ . + - (a file name, up to 64 characters)")
+                      NAME_RULE)
     problem: str = _spec("heat_diffusion", "", "which physics the case solves",
                          choices=("heat_diffusion", "still_tank", "dam_break"))
-    description: str = _spec("", "", "one line shown by `pysph-edu list`")
+    description: str = _spec("", "", "one line shown by `pysph-edu list`",
+                             lambda v: v.isprintable() and len(v) <= 500,
+                             "one line of printable text, up to 500 characters")
 
 
 @dataclass(frozen=True)
@@ -86,12 +100,18 @@ class Geometry:
 
 @dataclass(frozen=True)
 class Physics:
-    diffusivity: float = _spec(1.0, "m^2/s", "thermal diffusivity alpha", _positive, "> 0")
-    initial_temperature: float = _spec(0.0, "degC", "T0 of every real particle at t = 0")
-    t_left: float = _spec(0.0, "degC", "temperature of the left side")
-    t_right: float = _spec(0.0, "degC", "temperature of the right side")
-    t_bottom: float = _spec(0.0, "degC", "temperature of the bottom side")
-    t_top: float = _spec(100.0, "degC", "temperature of the top side")
+    diffusivity: float = _spec(1.0, "m^2/s", "thermal diffusivity alpha",
+                               lambda v: 1e-12 <= v <= 1e6, "1e-12 to 1e6")
+    initial_temperature: float = _spec(0.0, "degC", "T0 of every real particle at t = 0",
+        _temperature, TEMPERATURE_RANGE)
+    t_left: float = _spec(0.0, "degC", "temperature of the left side",
+        _temperature, TEMPERATURE_RANGE)
+    t_right: float = _spec(0.0, "degC", "temperature of the right side",
+        _temperature, TEMPERATURE_RANGE)
+    t_bottom: float = _spec(0.0, "degC", "temperature of the bottom side",
+        _temperature, TEMPERATURE_RANGE)
+    t_top: float = _spec(100.0, "degC", "temperature of the top side",
+        _temperature, TEMPERATURE_RANGE)
 
 
 @dataclass(frozen=True)
@@ -174,8 +194,8 @@ class FluidGeometry:
 @dataclass(frozen=True)
 class FluidPhysics:
     rho0: float = _spec(1000.0, "kg/m^3", "density at rest", _positive, "> 0")
-    gravity: float = _spec(9.81, "m/s^2", "magnitude of gravity, pointing down", _non_negative,
-                           ">= 0")
+    gravity: float = _spec(9.81, "m/s^2", "magnitude of gravity, pointing down",
+                           lambda v: 0 <= v <= 1000.0, "0 to 1000")
     viscosity: float = _spec(1.0e-6, "m^2/s", "kinematic viscosity nu (Morris term)",
                              _non_negative, ">= 0")
     sound_speed_factor: float = _spec(10.0, "", "c0 = factor * sqrt(2 g column_height)",
@@ -409,14 +429,18 @@ def _coerce(value: Any, ftype: type, where: str) -> Any:
         if isinstance(value, bool):
             return value
     elif ftype is int:
+        if isinstance(value, float) and value.is_integer() and abs(value) <= 2**53:
+            value = int(value)
         if isinstance(value, int) and not isinstance(value, bool):
+            if abs(value) > 2**53:
+                raise CaseError(f"{where} = {value!r}: allowed a whole number of magnitude at "
+                                "most 2**53")
             return value
-        if isinstance(value, float) and value.is_integer():
-            return int(value)
     elif ftype is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if not math.isfinite(value):
-                raise CaseError(f"{where} = {value!r}: allowed a finite number")
+            if not math.isfinite(value) or abs(value) > FLOAT_MOST:
+                raise CaseError(f"{where} = {value!r}: allowed a finite number of magnitude "
+                                f"at most {FLOAT_MOST:.0e}")
             return float(value)
     elif ftype is str:
         if isinstance(value, str):
@@ -424,8 +448,12 @@ def _coerce(value: Any, ftype: type, where: str) -> Any:
     elif ftype is tuple:
         if isinstance(value, (list, tuple)) and all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            if not all(math.isfinite(v) for v in value):
-                raise CaseError(f"{where} = {value!r}: allowed finite numbers only")
+            if not all(math.isfinite(v) and abs(v) <= FLOAT_MOST for v in value):
+                raise CaseError(f"{where} = {value!r}: allowed finite numbers only, of "
+                                f"magnitude at most {FLOAT_MOST:.0e}")
+            if len(value) > FIGURE_TIMES_MOST:
+                raise CaseError(f"{where}: {len(value)} values; allowed at most "
+                                f"{FIGURE_TIMES_MOST} (one panel of the figure each)")
             return tuple(float(v) for v in value)
         raise CaseError(f"{where} = {value!r}: expected a list of numbers")
     raise CaseError(f"{where} = {value!r}: expected {ftype.__name__}, got {type(value).__name__}")
@@ -438,7 +466,7 @@ def _problem(data: Mapping[str, Any], source: str) -> str:
     """The problem a case file names, which decides its schema."""
     info = data.get("case", {})
     problem = info.get("problem", "heat_diffusion") if isinstance(info, Mapping) else None
-    if problem not in SCHEMAS:
+    if not isinstance(problem, str) or problem not in SCHEMAS:
         raise CaseError(f"{source}: case.problem = {problem!r}: allowed values are "
                         + ", ".join(SCHEMAS))
     return str(problem)

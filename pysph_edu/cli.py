@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,7 +24,8 @@ from .case import (
     schema_markdown,
     schema_rows,
 )
-from .driver import run
+from .driver import CHECKPOINT_EVERY, run_or_stop
+from .errors import EXIT_CODES, SIGNAL_EXIT, Interrupted, LateInterrupt, RunsFailed
 from .export import SUPPORTED, export
 from .figures import make_all
 from .fluid import BlowUp, TankRun
@@ -31,7 +34,7 @@ from .kernels import kernel_name, lattice_table
 from .output import package_version
 from .plotting import plot_compare, plot_convergence, plot_flowchart
 from .progress import bar_wanted, set_quiet
-from .report import print_summary, run_case
+from .report import draw_run_figures, print_summary, run_case
 from .results import load
 from .study import (
     boundary_jobs,
@@ -62,28 +65,59 @@ def default_folder(name: str, overrides: Sequence[str], root: str = "out") -> Pa
     return Path(root) / "--".join(parts)
 
 
+def _folder_option(value: str | None, option: str) -> Path | None:
+    """A folder given on the command line: None when not given, refused when empty."""
+    if value is None:
+        return None
+    if not value.strip():
+        raise CaseError(f"{option} '': an empty folder name; give a folder, or leave "
+                        f"{option} out for the default")
+    return Path(value)
+
+
+def _blew_up(err: BlowUp, out: Path | None) -> int:
+    where = out / "last_good.npz" if out is not None else None
+    kept = f"; the last good state is in {where}" if where is not None and where.is_file() \
+        else "; no state was kept"
+    print(f"pysph-edu: the run blew up: {err}{kept}", file=sys.stderr)
+    return 4
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     case = load_case(args.case, _overrides(args.set))
-    out = Path(args.resume or args.out or default_folder(case.name, args.set))
+    out = _folder_option(args.resume, "--resume") or _folder_option(args.out, "--out") or \
+        default_folder(case.name, args.set)
     progress = (not args.no_progress and bar_wanted()) or args.progress
     print(f"pysph-edu: {'resuming' if args.resume else 'running'} {case.name} into {out}/",
           flush=True)
+    written: list[Path] = []
+    complete = (f"the run itself is complete in {out}/; its figures are drawn with: "
+                f"pysph-edu figures {out}")
     try:
-        summary, written = run_case(case, out, progress, not args.no_figures,
-                                    resume=bool(args.resume), overwrite=args.overwrite)
+        result = run_case(case, out, progress, resume=bool(args.resume),
+                          overwrite=args.overwrite, checkpoint_every=args.checkpoint_every)
     except BlowUp as err:
-        print(f"pysph-edu: the run blew up: {err}; the last good state is in "
-              f"{out / 'last_good.npz'}", file=sys.stderr)
-        return 4
+        return _blew_up(err, out)
+    except LateInterrupt:
+        print(f"interrupted once the run was written: {complete}", file=sys.stderr)
+        return 130
+    summary = result.summary
+    if not args.no_figures and summary["stopped_by"] != "interrupted":
+        try:
+            written = draw_run_figures(result, out)
+        except KeyboardInterrupt:
+            print(f"interrupted while the figures were drawn: {complete}", file=sys.stderr)
+            return 130
     names = ["summary.json", "final.npz"] + (["snapshots/"] if case.routines.output else [])
     names += [p.name for p in written]
     print(f"  results in {out}/ ({', '.join(names)})")
     if summary["stopped_by"] == "interrupted":
         again = " ".join(["pysph-edu run", args.case, *(f"--set {s}" for s in args.set),
                           "--resume", str(out)])
-        print(f"interrupted at t = {summary['t_end']:.6g} s, step {summary['steps']}: the state "
-              f"was written to {out}/; continue with: {again}", file=sys.stderr)
-        return 130
+        print(f"interrupted ({summary['interrupted_by']}) at t = {summary['t_end']:.6g} s, step "
+              f"{summary['steps']}: the state was written to {out}/; continue with: {again}",
+              file=sys.stderr)
+        return SIGNAL_EXIT[int(getattr(signal, summary["interrupted_by"]))]
     return 0
 
 
@@ -137,7 +171,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
         print(lattice_table())
         return 0
     found = explain.find(args.name)
-    number = re.fullmatch(r"eq\.?\s*\(?(\d+)\)?", args.name.strip().lower())
+    number = re.fullmatch(r"eq\.?\s*\(?(\d{1,6})\)?", args.name.strip().lower())
     if number and not found:
         if int(number.group(1)) not in explain.PAPER_EQUATIONS:
             raise CaseError(f"explain {args.name!r}: the paper numbers its equations 1 to "
@@ -244,7 +278,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     if not args.case or not args.file:
         raise CaseError("export: give CASE and FILE.py (or --list)")
     case = load_case(args.case, _overrides(args.set))
-    path = export(case, args.to, args.file)
+    path = export(case, args.to, args.file, overwrite=args.overwrite)
     print(f"{path}: {case.name} for PySPH 1.0b2; run it with: python {path}  (or pysph run "
           f"{path}); what differs is in its docstring")
     return 0
@@ -252,18 +286,21 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.file)
-    out = Path(args.out) if args.out else Path("out") / "sweeps" / sweep.name
+    out = _folder_option(args.out, "--out") or Path("out") / "sweeps" / sweep.name
+    if args.dask is not None and not args.dask.strip():
+        raise CaseError("--dask '': give the address of a Dask scheduler "
+                        "(tcp://HOST:PORT), or leave --dask out to run here")
     where = f"the Dask scheduler at {args.dask}" if args.dask else \
         f"{args.workers or 'every'} local process(es)"
     print(f"== sweep {sweep.name}: {len(sweep.variants)} runs of {sweep.case} on {where}, "
           f"into {out}/ (a line as each one finishes)", flush=True)
     try:
         rows = run_sweep(sweep, out, workers=args.workers, dask=args.dask, resume=args.resume)
-    except KeyboardInterrupt:
+    except Interrupted as err:
         print(f"sweep interrupted: the finished runs are in {out}/results.csv; continue with "
               f"pysph-edu sweep {args.file} --resume" + (f" --out {args.out}" if args.out else ""),
               file=sys.stderr)
-        return 130
+        return SIGNAL_EXIT.get(err.signum, 130)
     shown = sweep.y or "wall_time_s"
     print(f"\n{'run':<44} {'status':<10} {shown:>28} {'wall (s)':>9}")
     for row in rows:
@@ -276,8 +313,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"figure: {figure}")
     failed = [r for r in rows if r["status"] not in ("ok",)]
     if failed:
-        print(f"{len(failed)} of {len(rows)} runs did not finish: see the status column",
-              file=sys.stderr)
+        print(f"pysph-edu: {len(failed)} of {len(rows)} runs did not finish: see the status "
+              f"column of {out / 'results.csv'}", file=sys.stderr)
+        return 5
     return 0
 
 
@@ -323,8 +361,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     results = []
     for label, case in (("as in the case file", base), (f"{key} = {value}", other)):
         print(f"== {base.name}, {label}")
-        result = run(case, out_dir=out / ("a" if not results else "b"),
-                     overwrite=args.overwrite, progress=bar_wanted())
+        result = run_or_stop(case, out_dir=out / ("a" if not results else "b"),
+                             overwrite=args.overwrite, progress=bar_wanted())
         print_summary(result.summary)
         results.append((label, result))
     if results[0][1].summary["steps"] == results[1][1].summary["steps"] and \
@@ -337,12 +375,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
-EXIT_CODES = """exit status:
-  0    done
-  2    bad input: a case, a --set value, an output folder; one line says what and where
-  3    an error inside the Fortran core or a value it refused
-  4    the run blew up; the last good state is in DIR/last_good.npz
-  130  interrupted (Ctrl-C); a run resumes with --resume DIR"""
+EXIT_TEXT = "exit status:\n" + "\n".join(f"  {code:<4} {text}" for code, text in EXIT_CODES)
 
 EPILOG = """examples:
   pysph-edu run heat_plate                       the paper's Sect. 5.1 -> out/heat_plate/
@@ -352,16 +385,32 @@ EPILOG = """examples:
   pysph-edu explain eq13                         the routine behind Eq. (13), with its source
   pysph-edu compare heat_plate --toggle cspm     one routine flipped, errors side by side
 
-""" + EXIT_CODES
+""" + EXIT_TEXT
 
 
 CASE_HELP = "a bundled case (pysph-edu list) or the path of a case file (.toml)"
 SET_HELP = "override a case key, as KEY=VALUE (pysph-edu keys); repeat for several"
 
 
+class _Intermixed(argparse.ArgumentParser):
+    """A command's parser that takes its positionals and options in any order
+    (``export dam_break --to pysph db.py``): argparse's intermixed parsing."""
+
+    _inner = False
+
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        if self._inner:  # parse_known_intermixed_args calls this twice itself
+            return super().parse_known_args(args, namespace)
+        self._inner = True
+        try:
+            return self.parse_known_intermixed_args(args, namespace)
+        finally:
+            self._inner = False
+
+
 def _sub(sub: Any, name: str, help_text: str, examples: str) -> argparse.ArgumentParser:
     return sub.add_parser(name, help=help_text, description=help_text,
-                          epilog="examples:\n" + examples + "\n\n" + EXIT_CODES,
+                          epilog="examples:\n" + examples + "\n\n" + EXIT_TEXT,
                           formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
@@ -376,7 +425,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress bars and no news lines on standard error (the "
                         "results are still printed)")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=_Intermixed)
 
     _add_run(sub)
     _add_cases(sub)
@@ -405,6 +455,10 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--no-figures", action="store_true", help="write no PNG figures")
     p.add_argument("--resume", metavar="DIR",
                    help="continue an interrupted run from DIR/checkpoint.npz (same CASE and --set)")
+    p.add_argument("--checkpoint-every", type=float, default=CHECKPOINT_EVERY, metavar="SECONDS",
+                   help=f"write DIR/checkpoint.npz every SECONDS of wall time (default "
+                   f"{CHECKPOINT_EVERY:g}; 0: only when interrupted), so that a run killed "
+                   "or lost to a crash continues with --resume DIR")
     p.set_defaults(func=cmd_run)
 
 
@@ -497,6 +551,8 @@ def _add_studies(sub: Any) -> None:
     p.add_argument("--to", default="pysph", choices=("pysph",), help="the research code")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
     p.add_argument("--list", action="store_true", help="what can be exported")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace FILE if it exists (never the case file itself)")
     p.set_defaults(func=cmd_export)
 
     p = _sub(sub, "study", "the convergence study or the boundary variants of the plate",
@@ -536,7 +592,8 @@ def _add_studies(sub: Any) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; errors in the input come back as one line and exit status 2."""
+    """Entry point: every error comes back as one line, with the exit status of its meaning
+    (:data:`pysph_edu.errors.EXIT_CODES`)."""
     args = build_parser().parse_args(argv)
     set_quiet(bool(getattr(args, "quiet", False)))
     try:
@@ -545,8 +602,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pysph-edu: error: {err}", file=sys.stderr)
         return 2
     except BlowUp as err:
-        print(f"pysph-edu: the run blew up: {err}", file=sys.stderr)
-        return 4
+        return _blew_up(err, None)
+    except RunsFailed as err:
+        print(f"pysph-edu: {err}", file=sys.stderr)
+        return 5
+    except Interrupted as err:
+        print("pysph-edu: interrupted", file=sys.stderr)
+        return SIGNAL_EXIT.get(err.signum, 130)
     except BrokenPipeError:  # the output was piped into `head` or a pager that quit
         sys.stderr.close()
         return 0
@@ -554,9 +616,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         text = f"{err.filename}: {err.strerror}" if err.filename and err.strerror else str(err)
         print(f"pysph-edu: error: {text}", file=sys.stderr)
         return 2
-    except (FortranError, ValueError) as err:
+    except FortranError as err:
         print(f"pysph-edu: error: {err}", file=sys.stderr)
         return 3
     except KeyboardInterrupt:
         print("pysph-edu: interrupted", file=sys.stderr)
         return 130
+    except Exception as err:  # noqa: BLE001 - a bug: one line, and how to see the traceback
+        if os.environ.get("PYSPH_EDU_DEBUG"):
+            raise
+        print(f"pysph-edu: internal error (a bug of pysph-edu, please report this line): "
+              f"{type(err).__name__}: {err}; PYSPH_EDU_DEBUG=1 shows the traceback",
+              file=sys.stderr)
+        return 1

@@ -9,6 +9,7 @@ shares: the run folder, checkpoint and resume, the last good state, snapshots
 from __future__ import annotations
 
 import json
+import signal
 import time
 import zipfile
 from collections.abc import Callable, Iterator
@@ -19,12 +20,14 @@ from typing import Any
 import numpy as np
 
 from ._fortran import FortranError
-from .case import Case, CaseError
-from .fluid import BlowUp, TankRun
+from .case import MOST_STEPS, Case, CaseError
+from .errors import BlowUp, Interrupted, LateInterrupt, RunFolderError
+from .fluid import TankRun
 from .heat import PlateRun
 from .output import (
     SnapshotWriter,
     add_to_manifest,
+    check_run_names,
     frame_arrays,
     frames_from,
     package_version,
@@ -34,7 +37,8 @@ from .output import (
     write_json,
     write_npz,
 )
-from .progress import Progress, StageClock, deferred_interrupt
+from .paths import lock_folder
+from .progress import Progress, StageClock, deferred_interrupt, say
 
 Problem = PlateRun | TankRun
 
@@ -113,15 +117,21 @@ class Loop:
         try:
             with np.load(path, allow_pickle=False) as data:
                 meta = json.loads(str(data["meta"]))
+                if not isinstance(meta, dict):
+                    raise CaseError(f"{path}: not a checkpoint this run can resume: its meta "
+                                    "data is not a table")
                 _refuse_foreign(path, meta, p.case)
+                _check_meta(path, meta, p)
                 for key, array in p.carried().items():
-                    if data[key].shape != array.shape:
-                        raise CaseError(f"{path}: {key} has shape {data[key].shape}, the run "
-                                        f"{array.shape}: not a checkpoint of this run")
+                    if data[key].shape != array.shape or data[key].dtype != array.dtype:
+                        raise CaseError(f"{path}: {key} is {data[key].dtype} {data[key].shape}, "
+                                        f"the run's {array.dtype} {array.shape}: not a "
+                                        "checkpoint of this run")
                     np.copyto(array, data[key])
-                self.history = {k[len("history_"):]: data[k].tolist() for k in data.files
-                                if k.startswith("history_")}
+                self.history = _checked_history(path, data, p)
                 self.frames = frames_from(data)
+                if len(self.frames) > len(getattr(p.case.output, "figure_times", ())):
+                    raise CaseError(f"{path}: more frames than the case's figure_times")
             p.restore(meta["scalars"])
         except CaseError:
             raise
@@ -130,11 +140,81 @@ class Loop:
                             f"truncated or not one at all ({type(err).__name__})") from None
         self.frame_times, self.output_times = meta["frame_times"], meta["output_times"]
         self.checks = meta["checks"]
+        if p.check_every:
+            _refuse_bad_start(p.check, f"{path}: the checkpoint's state")
         for key, array in p.carried().items():  # the last good state is the resumed one
             np.copyto(self.good[key], array)
         self.good_step = p.step
         if self.writer is not None:
             self.writer.resume(self.output_times)
+
+
+def _number(value: Any, whole: bool = False) -> bool:
+    """A JSON number of the checkpoint (not a bool); a whole one with ``whole``."""
+    if isinstance(value, bool):
+        return False
+    return isinstance(value, int) if whole else isinstance(value, (int, float))
+
+
+def _check_meta(path: Path, meta: Any, p: Problem) -> None:
+    """A checkpoint's scalars against the schema of this problem: the same names as
+    ``p.scalars()`` with values of the same kind, a time within the run, output and frame
+    times that this case can have. Anything else is refused in one line."""
+    def refuse(what: str) -> None:
+        raise CaseError(f"{path}: not a checkpoint this run can resume: {what}")
+
+    if not isinstance(meta, dict):
+        refuse("its meta data is not a table")
+    fresh, scalars = p.scalars(), meta.get("scalars")
+    if not isinstance(scalars, dict) or set(scalars) != set(fresh):
+        refuse(f"scalars must name exactly {sorted(fresh)}")
+    for key, value in fresh.items():
+        got = scalars[key]
+        if isinstance(value, dict):
+            ok = isinstance(got, dict) and set(map(str, value)) == set(got) and \
+                all(_number(v, True) and v >= 0 for v in got.values())
+        elif isinstance(value, list):
+            ok = isinstance(got, list) and len(got) == len(value) and \
+                all(_number(v) for v in got)
+        else:
+            ok = _number(got, whole=isinstance(value, int)) and not (
+                isinstance(got, float) and got != got)
+        if not ok:
+            refuse(f"scalars.{key} = {got!r}")
+    step, t_stop = scalars["step"], p.t_stop
+    t = scalars.get("t", step * getattr(p.case.numerics, "dt", 0.0))
+    if not (0 <= step <= MOST_STEPS and 0.0 <= t <= t_stop * (1 + 1e-12)):
+        refuse(f"step {step!r} at t = {t!r} s is not within this run (0 to {t_stop:g} s)")
+    if "next_output" in scalars:
+        interval = p.case.output.interval
+        if not 0.0 <= scalars["next_output"] <= t + interval * (1 + 1e-9) + 1e-12:
+            refuse(f"scalars.next_output = {scalars['next_output']!r} with t = {t!r} and "
+                   f"output.interval = {interval!r}")
+    times = {k: meta.get(k) for k in ("frame_times", "output_times")}
+    for key, value in times.items():
+        if not isinstance(value, list) or not all(_number(v) and v == v for v in value) or \
+                value != sorted(value):
+            refuse(f"{key} must be a sorted list of times")
+    figure_times = set(getattr(p.case.output, "figure_times", ()))
+    if not set(times["frame_times"]) <= figure_times:
+        refuse("frame_times are not among the case's figure_times")
+    if any(v > t + 1e-9 or v < 0 for v in times["output_times"]) or \
+            len(times["output_times"]) > step + 2:
+        refuse("output_times are not times of this run before the checkpoint")
+    if not _number(meta.get("checks"), True) or not 0 <= meta["checks"] <= step + 1:
+        refuse(f"checks = {meta.get('checks')!r}")
+
+
+def _checked_history(path: Path, data: Any, p: Problem) -> dict[str, list[float]]:
+    """The histories of a checkpoint: this problem's names, one-dimensional, equally long."""
+    history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
+    names = set(p.history_row())
+    lengths = {a.shape for a in history.values()}
+    if not set(history) <= names or any(a.ndim != 1 for a in history.values()) or \
+            len(lengths) > 1:
+        raise CaseError(f"{path}: not a checkpoint this run can resume: its histories are "
+                        f"not {sorted(names)}, one value per record")
+    return {k: a.tolist() for k, a in history.items()}
 
 
 def _refuse_foreign(path: Path, meta: dict[str, Any], case: Case) -> None:
@@ -151,17 +231,26 @@ def _refuse_foreign(path: Path, meta: dict[str, Any], case: Case) -> None:
                         "--set values; resume with the same ones")
 
 
+CHECKPOINT_EVERY = 300.0
+"""Seconds of wall time between two checkpoints of a long run (``--checkpoint-every``)."""
+
+
 def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
-        resume: bool = False, overwrite: bool = False) -> Any:
+        resume: bool = False, overwrite: bool = False,
+        stop: Callable[[], bool] | None = None,
+        checkpoint_every: float = CHECKPOINT_EVERY) -> Any:
     """Run a case (the plate, a tank or the dam break) and return its result.
 
     The result has ``summary`` (the figures of ``summary.json``) and the final
     fields. With ``out_dir``, snapshots, ``final.npz``, ``frames.npz`` and
     ``summary.json`` are written there; a new run refuses a non-empty folder
     unless ``overwrite``, which removes the files of the earlier run there (and
-    nothing else) first. With ``resume``, the run continues from
-    ``out_dir/checkpoint.npz`` (written when a run is interrupted with Ctrl-C or
-    SIGTERM) and ends exactly as an uninterrupted run would.
+    nothing else) first. The run holds ``out_dir/run.lock`` while it writes: a
+    second run into the same folder is refused. Every ``checkpoint_every``
+    seconds of wall time (and when it is interrupted: Ctrl-C, SIGTERM, SIGHUP, or
+    ``stop()`` turning true) the run writes ``out_dir/checkpoint.npz``; with
+    ``resume`` it continues from there and ends exactly as an uninterrupted run
+    would.
 
     Raises
     ------
@@ -169,16 +258,56 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
         A fluid run produced a non-finite value, a particle outside the domain,
         a density far from rho0 or a collapsing time step; the last good state
         is written first to ``out_dir/last_good.npz``.
+    CaseError
+        Among others: the starting state already fails step 13's checks.
     """
     wall_start = time.perf_counter()
     out = Path(out_dir) if out_dir is not None else None
     if resume and out is None:
         raise CaseError("resume needs the folder of the interrupted run")
+    if not checkpoint_every >= 0:
+        raise CaseError(f"checkpoint_every = {checkpoint_every!r}: give seconds >= 0 (0: only "
+                        "when interrupted)")
+    notes: list[str] = []
+    with _held(out, notes):
+        for note in notes:
+            say(note)
+        return _run(case, out, progress, resume, overwrite, stop, checkpoint_every, wall_start)
+
+
+def run_or_stop(case: Case, **options: Any) -> Any:
+    """:func:`run`, for a command of several runs: a run that a signal interrupted stops the
+    whole command (:class:`Interrupted`), after it wrote its checkpoint."""
+    result = run(case, **options)
+    if result.summary["stopped_by"] == "interrupted":
+        raise Interrupted(int(getattr(signal, result.summary["interrupted_by"])))
+    return result
+
+
+@contextmanager
+def _held(out: Path | None, notes: list[str]) -> Iterator[None]:
+    """The run folder's lock while the run writes there (nothing without a folder)."""
+    if out is None:
+        yield
+        return
+    if out.exists() and not out.is_dir():
+        raise RunFolderError(f"{out}: exists and is not a folder; give another --out")
+    with lock_folder(out, notes):
+        yield
+
+
+def _run(case: Case, out: Path | None, progress: bool, resume: bool, overwrite: bool,
+         stop: Callable[[], bool] | None, checkpoint_every: float, wall_start: float) -> Any:
     # Ctrl-C, SIGTERM or SIGHUP from here on stop the loop between two steps and the run is
     # written as it stands; after the loop they wait until every file is on disk
-    with deferred_interrupt() as interrupted:
+    with deferred_interrupt() as signalled:
+        def interrupted() -> int:
+            return signalled() or (int(signal.SIGINT) if stop is not None and stop() else 0)
+
         if out is not None and not resume:
             prepare_run_folder(out, overwrite)  # a new run never mixes with an earlier one
+        elif out is not None:
+            check_run_names(out)  # a resumed run follows no symbolic link either
         problem = problem_for(case)
         loop = Loop(problem, out)
         if resume:
@@ -187,41 +316,77 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
             problem.start()
             _first_output(loop)
         first_step = problem.step
-        stopped_by, loop_time, clock = _time_loop(loop, progress, interrupted)
+        stopped_by, loop_time, clock = _time_loop(loop, progress, interrupted, checkpoint_every)
         summary = _finish(loop, stopped_by, loop_time, first_step, clock, resume)
+        if stopped_by == "interrupted":
+            summary["interrupted_by"] = signal.Signals(interrupted() or signal.SIGINT).name
         summary["wall_time_s"] = time.perf_counter() - wall_start
         if out is not None:
             write_json(out / "summary.json", summary)
             if stopped_by != "interrupted" and (out / "checkpoint.npz").exists():
                 (out / "checkpoint.npz").unlink()  # the run is complete: nothing to resume
             add_to_manifest(out, run_files(out))
+        late = signalled() and stopped_by != "interrupted"
+    if late:  # Ctrl-C after the loop: the run is complete and written; now it stops
+        raise LateInterrupt
     hist = {k: np.array(v) for k, v in loop.history.items()}
     return problem.result(summary, hist, loop.frames, out)
 
 
 def _first_output(loop: Loop) -> None:
-    """The state at t = 0: the first history row, the first check and snapshot."""
+    """The state at t = 0: the first history row, the first check and snapshot. A starting
+    state that already fails the checks is bad input, not a blow-up: no step was taken."""
     p = loop.problem
     if p.record_at_ends:
         loop.record()
     if p.check_every:
-        loop.check()
+        _refuse_bad_start(loop.check, f"{p.case.source}: the starting state, before any step,")
     loop.output()
 
 
-def _time_loop(loop: Loop, progress: bool,
-               interrupted: Callable[[], bool]) -> tuple[str, float, StageClock]:
+def _refuse_bad_start(check: Callable[[], None], what: str) -> None:
+    """A state a run would start from (t = 0, or a checkpoint) that fails step 13's checks
+    is bad input, not a blow-up: no step was taken."""
+    try:
+        check()
+    except BlowUp as err:
+        raise CaseError(f"{what} fails step 13's checks: {err}") from None
+
+
+def checkpoint_after(case: Case, folder: Path, steps: int) -> Path:
+    """Take ``steps`` steps of ``case`` and write the checkpoint an interrupted run would
+    leave in ``folder`` (to look inside one, or to test what resume accepts)."""
+    problem = problem_for(case)
+    loop = Loop(problem, folder)
+    problem.start()
+    _first_output(loop)
+    clock = StageClock()
+    for _ in range(steps):
+        problem.advance(clock)
+        loop.output()
+    loop.save_checkpoint(folder / "checkpoint.npz")
+    return folder / "checkpoint.npz"
+
+
+def _time_loop(loop: Loop, progress: bool, interrupted: Callable[[], int],
+               checkpoint_every: float = 0.0) -> tuple[str, float, StageClock]:
     """Steps the problem to its end: its step (the flowchart), 12 output, 13 accuracy.
-    Returns why it stopped, the loop's wall time and the stages' times."""
+    Every ``checkpoint_every`` seconds of wall time (0: never) the state is checkpointed
+    between two steps, where an interrupted run writes it too. Returns why it stopped,
+    the loop's wall time and the stages' times."""
     p, out = loop.problem, loop.out
     bar, clock, stopped_by = Progress(p.t_stop, enabled=progress), StageClock(), p.stop_reason
-    start = time.perf_counter()
+    start = last_checkpoint = time.perf_counter()
     while not p.done():
         if interrupted():  # Ctrl-C, SIGTERM or SIGHUP: stop between two steps, consistent
             stopped_by = "interrupted"
             if out is not None:
                 loop.save_checkpoint(out / "checkpoint.npz")
             break
+        if out is not None and checkpoint_every > 0 and \
+                time.perf_counter() - last_checkpoint >= checkpoint_every:
+            loop.save_checkpoint(out / "checkpoint.npz")  # atomic: the old one until then
+            last_checkpoint = time.perf_counter()
         with _last_good_on_blow_up(loop):
             p.advance(clock)                                # the flowchart, steps 2 to 11
             loop.output()                                   # 12 output

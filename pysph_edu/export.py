@@ -14,11 +14,14 @@ from pathlib import Path
 from .case import Case, CaseError
 from .fluid import constants
 from .kernels import support_factor
-from .output import package_version
+from .output import package_version, write_text
 
 PYSPH_KERNELS = {"cubic_spline": "CubicSpline", "wendland_quintic": "WendlandQuintic",
                  "quintic_spline": "QuinticSpline"}
 """pysph-edu's kernels that PySPH has under the same definition (support 2h, 2h, 3h)."""
+
+MOST_OUTPUT_TIMES = 10_000
+"""The most output times an exported file asks PySPH for (output.interval against t_end)."""
 
 SUPPORTED = ("still_tank with numerics.pressure = 'full' (still_tank_eos) and dam_break, "
              "type II walls, kernels " + ", ".join(PYSPH_KERNELS))
@@ -132,9 +135,15 @@ def pysph_application(case: Case) -> str:
         "TANK_HEIGHT": g.tank_height,
         "DELTA": n.diffusion_delta if r.density_diffusion else 0.0,
     }
+    if len(times) > MOST_OUTPUT_TIMES:
+        raise CaseError(f"{case.source}: export --to pysph: output.interval = {step!r} s to "
+                        f"t_end = {n.t_end!r} s asks PySPH for {len(times):,} outputs (at most "
+                        f"{MOST_OUTPUT_TIMES:,}); give a larger output.interval")
+    values["DESCRIPTION"] = case.case.description
+    # every value of the case enters the file through repr(): a literal, never code
     constants_text = "\n".join(f"{k} = {v!r}" for k, v in values.items())
     off = "" if r.density_diffusion else " (off here)"
-    doc = f'''"""{case.name}: {case.case.description}
+    doc = f'''{case.name}: the pysph-edu case (its description is DESCRIPTION below)
 
 Exported by pysph-edu {package_version()} for PySPH 1.0b2:
     pysph-edu export {case.name} --to pysph  (the case as resolved, --set values included)
@@ -154,13 +163,26 @@ What differs (PySPH's WCSPH scheme is the closest it has):
 - density diffusion: PySPH's delta-SPH (Marrone et al. 2011, delta = {values["DELTA"]}),
   where pysph-edu takes the hydrostatic part out (Fourtakas et al. 2019){off};
 - time integration: PySPH's predictor-corrector (PECIntegrator) with its adaptive step,
-  where pysph-edu uses the {n.integrator} with the CFL step of courant = {n.courant}.
-"""
-
+  where pysph-edu uses the {n.integrator} with the CFL step of courant = {n.courant!r}.
 '''
-    return doc + _CODE.replace("@KERNEL@", PYSPH_KERNELS[n.kernel]).replace(
+    text = _docstring(doc) + "\n\n" + _CODE.replace("@KERNEL@", PYSPH_KERNELS[n.kernel]).replace(
         "@CONSTANTS@", constants_text).replace("@LAYERS@", str(math_layers(case))).replace(
         "@TIMES@", repr(times))
+    try:
+        compile(text, "<export>", "exec")
+    except (SyntaxError, ValueError) as err:  # never written: a file that does not parse
+        raise CaseError(f"{case.source}: export --to pysph: the generated file does not "
+                        f"compile ({err}); please report this") from None
+    return text
+
+
+def _docstring(text: str) -> str:
+    """``text`` as the module's docstring: triple-quoted when that reads it back exactly,
+    else as its repr (a string literal either way)."""
+    if '"""' in text or "\\" in text or text.endswith('"') or \
+            not all(c.isprintable() or c == "\n" for c in text):
+        return repr(text)
+    return f'"""{text}"""'
 
 
 def math_layers(case: Case) -> int:
@@ -168,10 +190,22 @@ def math_layers(case: Case) -> int:
     return math.ceil(support_factor(case.numerics.kernel) * case.numerics.h_factor - 1e-9)
 
 
-def export(case: Case, to: str, path: str | Path) -> Path:
-    """Write ``case`` for the research code ``to`` (``pysph``) at ``path``."""
+def export(case: Case, to: str, path: str | Path, overwrite: bool = False) -> Path:
+    """Write ``case`` for the research code ``to`` (``pysph``) at ``path``: a new file, or
+    an existing one with ``overwrite`` (never the case file itself); written atomically."""
     if to != "pysph":
         raise CaseError(f"export --to {to!r}: allowed: pysph")
     path = Path(path)
-    path.write_text(pysph_application(case), encoding="utf-8")
+    if path.suffix != ".py":
+        raise CaseError(f"export: {path}: the file to write must end in .py")
+    source = Path(case.source)
+    if path.exists() and source.exists() and path.resolve() == source.resolve():
+        raise CaseError(f"export: {path} is the case file itself; give another file")
+    if path.is_dir() or path.is_symlink():
+        raise CaseError(f"export: {path} is a folder or a link; give a file name")
+    if path.exists() and not overwrite:
+        raise CaseError(f"export: {path} exists; give another file, or --overwrite to "
+                        "replace it")
+    text = pysph_application(case)
+    write_text(path, text)
     return path

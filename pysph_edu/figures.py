@@ -19,7 +19,7 @@ from matplotlib.patches import Circle, Rectangle
 
 from ._fortran import core
 from .case import load_case
-from .driver import run
+from .driver import run_or_stop
 from .fluid import build_tank
 from .kernels import KERNEL_IDS, KERNEL_TITLES, kernel, support_factor
 from .plotting import plot_convergence, plot_flowchart, save_figure, subplots
@@ -257,8 +257,8 @@ def make_all(out: str | Path, quick: bool = False,
         changed = _overrides_text(name, overrides)
         print(f"== {k}/{len(runs)} {folder}: {case.case.description}"
               + (f" [{changed}]" if changed else ""), flush=True)
-        result = run(case, out_dir=out / folder, overwrite=True,  # this command's own folder
-                     progress=bar_wanted())
+        result = run_or_stop(case, out_dir=out / folder, overwrite=True,  # its own folder
+                             progress=bar_wanted())
         print_summary(result.summary)
         say(f"writing the figures of {folder} to {out / folder}/ ...")
         for path in draw_figures(result, out / folder):

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core
 from .case import Case, CaseError, sound_speed
+from .errors import BlowUp
 from .integrators import INTEGRATORS, FluidArrays
 from .kernels import interpolate, kernel, pair_kernels, support_factor
 from .progress import StageClock
@@ -36,18 +37,6 @@ KIND_FLUID = KIND_REAL
 
 PROFILE_POINTS = 20
 """Heights at which the still tank's pressure is interpolated along its centreline."""
-
-
-class BlowUp(RuntimeError):
-    """The run produced a non-finite value or a collapsing time step."""
-
-    def __init__(self, message: str, step: int, t: float) -> None:
-        super().__init__(message)
-        self.step = step
-        self.t = t
-
-    def __reduce__(self) -> tuple:  # so that a worker process can send it back
-        return (type(self), (str(self), self.step, self.t))
 
 
 @dataclass
@@ -506,9 +495,11 @@ class TankRun:
                 "next_output": self.next_output}
 
     def restore(self, scalars: dict[str, Any]) -> None:
-        for key, value in scalars.items():
-            setattr(self, key, value)
-        self.dt_limits = {int(k): v for k, v in self.dt_limits.items()}
+        """The scalars of :meth:`scalars`, as a checkpoint holds them (checked by the driver's
+        schema: no other name is set)."""
+        for key in self.scalars():
+            setattr(self, key, scalars[key])
+        self.dt_limits = {int(k): int(v) for k, v in self.dt_limits.items()}
         self.pair_steps_start = self.pair_steps
         self.integrator.started = True
 

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core
 from .case import Case, CaseError
+from .errors import BlowUp
 from .kernels import support_factor
 from .progress import StageClock
 from .reference import compare_with_series, compare_with_transient, slowest_mode_stop_time
@@ -315,14 +316,29 @@ class PlateRun:
         clock.lap("integration")
         # 13 accuracy: the largest change of this step against the steady tolerance
         self.change = core.largest_change(dt=dt, rate=rate)
-        if self.change != self.change:  # NaN: never steady, and never right
-            raise RuntimeError(f"non-finite temperature change at step {self.step}, "
-                               f"t = {self.t:.6g} s")
+        if not math.isfinite(self.change):  # NaN or inf: never steady, and never right
+            raise BlowUp(f"non-finite temperature change at step {self.step}, "
+                         f"t = {self.t:.6g} s", self.step, self.t)
         if self.step == 1:
             self.first_change = self.change
         if r.accuracy and self.change <= self.case.numerics.steady_tolerance:
+            if self.step == 1 and r.energy_equation and r.boundary_conditions and \
+                    not self._steady_at_start():
+                raise CaseError(
+                    f"{self.case.source}: the steady test is met at the first step (largest "
+                    f"change {self.change:.3g} degC <= steady_tolerance "
+                    f"{self.case.numerics.steady_tolerance:g}) although the sides are not at "
+                    f"the initial temperature: nothing diffuses measurably in one step of "
+                    f"dt = {dt:g} s with diffusivity {alpha:g} m^2/s; raise them, or lower "
+                    "numerics.steady_tolerance")
             self.stopped_by = "accuracy"
         clock.lap("accuracy")
+
+    def _steady_at_start(self) -> bool:
+        """Whether the plate starts at its steady state: every side at the initial
+        temperature (then stopping at the first step is right)."""
+        p = self.case.physics
+        return p.t_left == p.t_right == p.t_bottom == p.t_top == p.initial_temperature
 
     def check(self, dt: float | None = None) -> None:
         """Step 13's blow-up test is the change's, in ``advance``."""

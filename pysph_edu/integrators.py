@@ -88,7 +88,8 @@ class PredictorCorrector:
         self.started = True
 
     def state(self) -> dict[str, NDArray]:
-        return {"x0": self.x0, "v0": self.v0, "rho0": self.rho0}
+        # named apart from the tank's own x0 (the initial positions), which a checkpoint holds too
+        return {"x_step_start": self.x0, "v_step_start": self.v0, "rho_step_start": self.rho0}
 
     def step(self, dt: float, evaluate: Callable[[], None], reflect: Callable[[], None]) -> None:
         s = self.s

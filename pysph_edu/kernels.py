@@ -51,6 +51,10 @@ def support_factor(name: str) -> int:
     return int(core.support_factor(id=KERNEL_IDS[kernel_name(name)]))
 
 
+H_RANGE = (1e-50, 1e50)
+"""Smoothing lengths :func:`kernel` takes: 1/h^4 and h^4 stay far inside float64."""
+
+
 def kernel(name: str, r: ArrayLike, h: float, dim: int = 2) -> tuple[NDArray, NDArray]:
     """Evaluate a kernel and its radial derivative.
 
@@ -74,8 +78,12 @@ def kernel(name: str, r: ArrayLike, h: float, dim: int = 2) -> tuple[NDArray, ND
         raise TypeError(f"kernel: name is a kernel's name, such as 'cubic_spline', not {name!r}")
     if dim not in (1, 2, 3):
         raise ValueError(f"kernel: dim = {dim!r}: allowed 1, 2 or 3")
-    if not (isinstance(h, (int, float, np.floating)) and np.isfinite(h) and h > 0):
+    if not (isinstance(h, (int, float, np.floating)) and not isinstance(h, bool)
+            and np.isfinite(h) and h > 0):
         raise ValueError(f"kernel: h = {h!r}: allowed a number > 0 (the smoothing length)")
+    if not (H_RANGE[0] <= h <= H_RANGE[1]):  # the factor 1/h^(dim+1) of dW/dr stays finite
+        raise ValueError(f"kernel: h = {h!r}: allowed {H_RANGE[0]:g} to {H_RANGE[1]:g} (the "
+                         "kernel's factor would overflow or vanish)")
     try:
         r_arr = np.asarray(r, dtype=np.float64)
     except (TypeError, ValueError):

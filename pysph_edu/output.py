@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 
 from ._fortran import build_info
+from .errors import RunFolderError
+from .paths import LOCK, inside
 
 
 def _umask() -> int:
@@ -41,6 +43,12 @@ def _atomic_write(path: Path, write: Any) -> None:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.replace(tmp, path)
+    except OSError as err:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if err.filename is None:  # a full disk says ENOSPC with no path: name the file
+            raise OSError(err.errno, err.strerror or str(err), str(path)) from None
+        raise
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -70,6 +78,11 @@ def write_json(path: Path, data: Mapping[str, Any]) -> None:
     """Write a mapping to a JSON file atomically: strict JSON, numpy values as plain numbers,
     NaN and infinities as null."""
     text = json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n"
+    _atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write text (UTF-8) to a file atomically."""
     _atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
@@ -227,41 +240,56 @@ RUN_FILES = ("summary.json", "final.npz", "frames.npz", "checkpoint.npz", "last_
 """Files every run may write, whatever its manifest says."""
 
 
-class RunFolderError(OSError):
-    """An output folder that a new run may not use as it is."""
+def _listed(out: Path) -> list[str]:
+    """The names an earlier run's manifest lists (none when it is missing or damaged)."""
+    try:
+        files = json.loads(inside(out, MANIFEST).read_text(encoding="utf-8"))["files"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    return [str(p) for p in files if isinstance(p, str)] if isinstance(files, list) else []
+
+
+def check_run_names(out: Path) -> None:
+    """Refuse a folder where a name the run writes is a symbolic link: a run writes and
+    removes files only inside its folder."""
+    for name in (*RUN_FILES, "snapshots"):
+        inside(out, name)
+    snaps = out / "snapshots"
+    if snaps.is_dir():
+        for path in snaps.iterdir():
+            inside(out, Path("snapshots") / path.name)
 
 
 def prepare_run_folder(out: Path, overwrite: bool) -> None:
     """Make ``out`` ready for a new (not resumed) run: runs never mix.
 
-    A folder that does not exist or is empty is used. A non-empty one is
-    refused unless ``overwrite``; then exactly the files an earlier run wrote
-    (its manifest, the fixed names of :data:`RUN_FILES` and ``snapshots/``)
-    are removed, and anything else in the folder is left alone.
+    A folder that does not exist or is empty (but for the run's lock) is used. A
+    non-empty one is refused unless ``overwrite``; then exactly the files an earlier
+    run wrote (its manifest, the fixed names of :data:`RUN_FILES` and ``snapshots/``)
+    are removed, and anything else in the folder is left alone. No symbolic link is
+    followed: one where the run writes is refused.
     """
     if out.exists() and not out.is_dir():
         raise RunFolderError(f"{out}: exists and is not a folder; give another --out")
-    if not out.exists() or not any(out.iterdir()):
+    if out.is_dir():
+        check_run_names(out)
+    if not out.exists() or not any(p.name != LOCK for p in out.iterdir()):
         return
     if not overwrite:
         raise RunFolderError(f"{out}: the folder is not empty (an earlier run?); give another "
                              "--out, or --overwrite to replace the files of the earlier run")
-    listed: list[str] = []
-    manifest = out / MANIFEST
-    if manifest.is_file():
+    for name in dict.fromkeys([*_listed(out), *RUN_FILES]):
         try:
-            listed = [str(p) for p in json.loads(manifest.read_text(encoding="utf-8"))["files"]]
-        except (ValueError, KeyError, TypeError):
-            listed = []
-    for name in {*listed, *RUN_FILES}:
-        path = (out / name).resolve()
-        if path.parent == out.resolve() or out.resolve() in path.parents:
-            if path.is_file():
-                path.unlink()
+            path = inside(out, name)
+        except RunFolderError:
+            continue  # a manifest entry that points outside the folder: never followed
+        if path.is_file():
+            path.unlink()
     snaps = out / "snapshots"
     if snaps.is_dir():
         for path in snaps.iterdir():
-            if path.is_file() and (path.name.startswith("step_") or path.name == "series.pvd"):
+            if path.is_file() and not path.is_symlink() and \
+                    (path.name.startswith("step_") or path.name == "series.pvd"):
                 path.unlink()
         if not any(snaps.iterdir()):
             snaps.rmdir()
@@ -269,10 +297,8 @@ def prepare_run_folder(out: Path, overwrite: bool) -> None:
 
 def add_to_manifest(out: Path, paths: list[Path]) -> None:
     """Record files a run wrote (the figures after the run, for instance) in its manifest."""
-    manifest = out / MANIFEST
-    files: list[str] = []
-    if manifest.is_file():
-        files = list(json.loads(manifest.read_text(encoding="utf-8")).get("files", []))
+    manifest = inside(out, MANIFEST)
+    files = _listed(out)
     for p in paths:
         rel = str(Path(p).resolve().relative_to(out.resolve()))
         if rel not in files:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -40,7 +41,12 @@ def save_figure(fig: Any, path: str | Path | None) -> Any:
         return fig
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
+    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
+    try:  # atomic: an interrupted save leaves no half figure behind
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -343,6 +349,12 @@ def case_plots(result: Any) -> list[Figure]:
         return [plot_fig11(result, None), plot_fig12(result, None)]
     return [plot_fig11(result, None), plot_fig14(result, None),
             plot_dam_break_comparison(result, None)]
+
+
+FIGURE_FILES = ("fig9_heat_plate.png", "error_map.png", "fig11_initial.png",
+                "fig12_still_tank.png", "fig14_dam_break.png", "front_and_height.png",
+                "dam_break.gif")
+"""Every file :func:`case_figures` may write into a run folder."""
 
 
 def case_figures(result: Any, out: str | Path) -> list[Path]:

@@ -95,21 +95,21 @@ class Progress:
 
 
 @contextmanager
-def deferred_interrupt() -> Iterator[Callable[[], bool]]:
+def deferred_interrupt() -> Iterator[Callable[[], int]]:
     """Turn Ctrl-C (SIGINT), SIGTERM and SIGHUP into a flag that the time loop reads.
 
-    Yields a function that tells whether one came. A second Ctrl-C interrupts at once, as
-    usual. Outside the main thread nothing changes.
+    Yields a function that gives the number of the first signal that came (0: none). A
+    second Ctrl-C interrupts at once, as usual. Outside the main thread nothing changes.
     """
-    pressed = [False]
+    pressed = [0]
     if threading.current_thread() is not threading.main_thread():
-        yield lambda: False
+        yield lambda: 0
         return
 
     def handler(signum: int, frame: object) -> None:
         if pressed[0]:
             raise KeyboardInterrupt
-        pressed[0] = True
+        pressed[0] = signum
 
     caught = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP")
                                                  else [])

@@ -66,9 +66,15 @@ def plate_series(
     ndarray
         T(x, y), float64, with the broadcast shape of ``x`` and ``y``.
     """
-    if terms < 1:
-        raise ValueError(f"terms must be >= 1, got {terms}")
+    if not (isinstance(terms, int) and terms >= 1):
+        raise ValueError(f"plate_series: terms must be a whole number >= 1, got {terms!r}")
     height = length if height is None else height
+    for name, value in (("length", length), ("height", height), ("t_hot", t_hot)):
+        if not (isinstance(value, (int, float, np.floating)) and np.isfinite(value)):
+            raise ValueError(f"plate_series: {name} = {value!r}: allowed a finite number")
+    if not (length > 0 and height > 0):
+        raise ValueError(f"plate_series: length = {length!r}, height = {height!r}: a plate "
+                         "has sides > 0")
     xa, ya = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
     xf, yf = xa.ravel(), ya.ravel()
     total = np.zeros_like(xf)

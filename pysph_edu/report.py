@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .case import Case
-from .driver import run
+from .driver import CHECKPOINT_EVERY, run
 from .progress import say
 from .results import figures as draw_figures
 
@@ -74,15 +74,19 @@ def print_summary(summary: dict[str, Any]) -> None:
         print_fluid_summary(summary)
 
 
-def run_case(case: Case, out: Path, progress: bool, figures: bool,
-             resume: bool = False, overwrite: bool = False) -> tuple[dict[str, Any], list]:
-    """Run any case, print its comparison and write its figures; (summary, figure paths)."""
-    result = run(case, out_dir=out, progress=progress, resume=resume, overwrite=overwrite)
+def run_case(case: Case, out: Path, progress: bool, resume: bool = False,
+             overwrite: bool = False, checkpoint_every: float = CHECKPOINT_EVERY) -> Any:
+    """Run any case into ``out`` and print its comparison; the result."""
+    result = run(case, out_dir=out, progress=progress, resume=resume, overwrite=overwrite,
+                 checkpoint_every=checkpoint_every)
     print_summary(result.summary)
-    if not figures or result.summary["stopped_by"] == "interrupted":
-        return result.summary, []  # after Ctrl-C: the checkpoint, not ten seconds of figures
+    return result
+
+
+def draw_run_figures(result: Any, out: Path) -> list[Path]:
+    """The figures of a finished run, into its folder (each in its manifest as drawn)."""
     say(f"writing the figures to {out}/ ...")
-    return result.summary, draw_figures(result, out)
+    return draw_figures(result, out)
 
 
 def reference_line(s: dict[str, Any]) -> tuple[str, str]:

@@ -7,8 +7,10 @@ the folder alone (``pysph-edu figures DIR``), the same way as for a run just mad
 from __future__ import annotations
 
 import base64
+import binascii
 import json
 import re
+import zipfile
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,10 +20,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .case import case_from_dict
+from .errors import RunFolderError
 from .fluid import FluidResult, build_tank
 from .heat import HeatResult, build_plate
 from .output import VTK_NAMES, add_to_manifest, frames_from
-from .plotting import case_figures, case_plots
+from .plotting import FIGURE_FILES, case_figures, case_plots
 
 Result = HeatResult | FluidResult
 """What :func:`pysph_edu.run` returns, and what a loaded run rebuilds (:attr:`Run.result`)."""
@@ -43,21 +46,47 @@ def figures(result: Result | Run, out_dir: str | Path | None = None) -> list[Pat
     folder = Path(out_dir) if out_dir is not None else own
     if folder is None:
         raise ValueError("figures: give out_dir (this run was not written to a folder)")
-    written = case_figures(result, folder)
-    if own is not None and folder.resolve() == Path(own).resolve():
-        add_to_manifest(folder, written)  # --overwrite removes them with the run
+    mine = own is not None and folder.resolve() == Path(own).resolve()
+    try:
+        written = case_figures(result, folder)
+    finally:  # interrupted or not, what was drawn is in the manifest: --overwrite removes it
+        if mine:
+            add_to_manifest(folder, [folder / n for n in FIGURE_FILES if (folder / n).is_file()])
     return written
 
 
 def _rebuilt(folder: Path, summary: dict[str, Any]) -> Result:
     """The result of a run from its folder alone: the case from summary.json, the set-up
     rebuilt from it, the fields from final.npz, the frames of Fig. 14 from frames.npz."""
-    if "resolved_case" not in summary:
-        raise FileNotFoundError(f"{folder}: summary.json has no resolved_case: not a run "
-                                "this version can redraw")
+    if not isinstance(summary.get("resolved_case"), dict):
+        raise RunFolderError(f"{folder / 'summary.json'}: no resolved_case table: not a run "
+                             "this version can redraw")
     case = case_from_dict(summary["resolved_case"], f"{folder / 'summary.json'}")
-    with np.load(folder / "final.npz") as data:
-        final = {k: data[k] for k in data.files}
+    final = _arrays(folder / "final.npz")
+    try:
+        return _from_arrays(folder, summary, case, final)
+    except KeyError as err:
+        raise RunFolderError(f"{folder / 'final.npz'}: the array {err} is missing: not a run "
+                             "this version can redraw") from None
+    except ValueError as err:  # shapes that do not fit the case
+        raise RunFolderError(f"{folder / 'final.npz'}: does not fit the case of its "
+                             f"summary.json ({err})") from None
+
+
+def _arrays(path: Path) -> dict[str, NDArray]:
+    """Every array of an npz file, or a one-line error naming the file."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: missing: not a complete run folder") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+        raise RunFolderError(f"{path}: damaged or not an npz file ({type(err).__name__})") \
+            from None
+
+
+def _from_arrays(folder: Path, summary: dict[str, Any], case: Any,
+                 final: dict[str, NDArray]) -> Result:
     if case.case.problem == "heat_diffusion":
         plate = build_plate(case)
         return HeatResult(case=case, plate=plate, temperature=final["temperature"],
@@ -69,8 +98,10 @@ def _rebuilt(folder: Path, summary: dict[str, Any]) -> Result:
     history = {k[len("history_"):]: v for k, v in final.items() if k.startswith("history_")}
     frames: list[dict[str, Any]] = []
     if (folder / "frames.npz").is_file():
-        with np.load(folder / "frames.npz") as data:
-            frames = frames_from(data)
+        try:
+            frames = frames_from(_arrays(folder / "frames.npz"))
+        except (KeyError, ValueError, TypeError) as err:
+            raise RunFolderError(f"{folder / 'frames.npz'}: damaged ({err})") from None
     return FluidResult(case=case, tank=tank, x0=final["x0"], summary=summary, history=history,
                        frames=frames, out_dir=folder)
 
@@ -100,8 +131,7 @@ class Run:
             return [self[k] for k in range(*i.indices(len(self)))]
         path = self.files[i]
         if path.suffix == ".npz":
-            with np.load(path) as data:
-                return {k: data[k] for k in data.files}
+            return _arrays(path)
         snap = read_vtu(path)
         names = {v: k for k, v in VTK_NAMES.items()}
         out = {names.get(k, k): a for k, a in snap.items()}
@@ -137,8 +167,7 @@ class Run:
 
     @property
     def final(self) -> dict[str, NDArray]:
-        with np.load(self.folder / "final.npz") as data:
-            return {k: data[k] for k in data.files}
+        return _arrays(self.folder / "final.npz")
 
 
 def load(folder: str | Path) -> Run:
@@ -153,14 +182,21 @@ def load(folder: str | Path) -> Run:
     folder = Path(folder)
     if not (folder / "summary.json").is_file():
         raise FileNotFoundError(f"{folder}: no summary.json: not the folder of a run")
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    try:
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise RunFolderError(f"{folder / 'summary.json'}: damaged, not JSON ({err})") from None
+    if not isinstance(summary, dict):
+        raise RunFolderError(f"{folder / 'summary.json'}: not a table of figures")
     snaps = folder / "snapshots"
     files = sorted(snaps.glob("step_*.npz")) if snaps.is_dir() else []
     if files:
         times = []
         for f in files:
-            with np.load(f) as data:
-                times.append(float(data["t"]))
+            try:
+                times.append(float(_arrays(f)["t"]))
+            except (KeyError, TypeError, ValueError):
+                raise RunFolderError(f"{f}: a snapshot without its time t") from None
     elif (snaps / "series.pvd").is_file():
         text = (snaps / "series.pvd").read_text(encoding="utf-8")
         pairs = re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text)
@@ -171,7 +207,7 @@ def load(folder: str | Path) -> Run:
     return Run(folder=folder, summary=summary, files=files, times=np.array(times))
 
 
-def _decode_vtk(attrs: str, body: str) -> NDArray:
+def _decode_vtk(attrs: str, body: str, expected: int | None = None) -> NDArray:
     """A DataArray's values, binary (zlib, base64, UInt64 header) or ASCII."""
     dtype = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4",
              "UInt8": "u1"}[re.search(r'type="(\w+)"', attrs).group(1)]  # type: ignore[union-attr]
@@ -179,21 +215,39 @@ def _decode_vtk(attrs: str, body: str) -> NDArray:
         return np.array(body.split(), dtype=dtype)
     text = body.strip()
     head = np.frombuffer(base64.b64decode(text[:44]), dtype="<u8")  # one block: 4 UInt64
-    if head[0] != 1:
-        raise ValueError("read_vtu: only the one-block files that pysph-edu writes are read")
-    raw = zlib.decompress(base64.b64decode(text[44:]))
+    if head.size != 4 or head[0] != 1:
+        raise ValueError("only the one-block files that pysph-edu writes are read")
+    if expected is not None and int(head[1]) != expected * np.dtype(dtype).itemsize:
+        raise ValueError(f"a block of {int(head[1])} bytes where the points need "
+                         f"{expected * np.dtype(dtype).itemsize}")
+    inflate = zlib.decompressobj()  # never more than the header says: no zlib bomb
+    raw = inflate.decompress(base64.b64decode(text[44:]), int(head[1]))
+    if len(raw) != int(head[1]) or inflate.unconsumed_tail:
+        raise ValueError("a block that does not match its header (truncated or damaged)")
     return np.frombuffer(raw, dtype=dtype).copy()
 
 
 def read_vtu(path: Path) -> dict[str, NDArray]:
     """The point data of a .vtu written by pysph-edu (binary or ASCII), as arrays."""
-    text = Path(path).read_text(encoding="utf-8")
+    try:
+        return _read_vtu(Path(path))
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError,
+            zlib.error, binascii.Error) as err:
+        raise RunFolderError(f"{path}: not a complete .vtu file of pysph-edu "
+                             f"({type(err).__name__}: {err})") from None
+
+
+def _read_vtu(path: Path) -> dict[str, NDArray]:
+    text = path.read_text(encoding="utf-8")
+    if not text.rstrip().endswith("</VTKFile>"):
+        raise ValueError("the file ends before </VTKFile>")
+    n = int(re.search(r'NumberOfPoints="(\d+)"', text).group(1))  # type: ignore[union-attr]
     out: dict[str, NDArray] = {}
     for attrs, body in re.findall(r"<DataArray ([^>]*)>([^<]*)</DataArray>", text):
         name = re.search(r'Name="([^"]+)"', attrs).group(1)  # type: ignore[union-attr]
         comps = int(re.search(r'NumberOfComponents="(\d+)"', attrs).group(1)) \
             if "NumberOfComponents" in attrs else 1
-        values = _decode_vtk(attrs, body)
+        values = _decode_vtk(attrs, body, n * comps)
         out[name] = values.reshape(-1, comps) if comps > 1 else values
     out["x"] = out.pop("Points")[:, :2]
     for key in ("connectivity", "offsets", "types"):

@@ -14,11 +14,12 @@ from numpy.typing import NDArray
 
 from ._fortran import check, core
 from .case import Case
+from .errors import CaseError, Interrupted, RunsFailed
 from .kernels import KERNEL_IDS, support_factor
 from .plotting import save_figure, subplots
-from .progress import clock, say
+from .progress import clock, deferred_interrupt, say
 from .search import neighbour_lists, pair_list
-from .sweep import Engine, run_variant
+from .sweep import LocalEngine, run_variant
 
 CONVERGENCE_SIZES: tuple[int, ...] = (50, 60, 70, 80, 90)
 """Particles per side of the paper's study (Section 5.1)."""
@@ -35,10 +36,15 @@ COLUMNS = ("label", "kernel", "particles_per_side", "boundary", "cspm", "steps",
            "wall_time_s")
 
 
-def _study_row(label: str, row: dict[str, Any]) -> dict[str, Any]:
-    """A sweep row as the study's table has it (the largest error's place split in x, y)."""
+def _study_row(label: str, row: dict[str, Any]) -> dict[str, Any] | None:
+    """A sweep row as the study's table has it (the largest error's place split in x, y);
+    None for a run that a signal interrupted (the study then stops)."""
+    if row["status"] == "interrupted":
+        return None
+    if row["status"] == "refused":
+        raise CaseError(f"study run {label}: {row['message']}")
     if row["status"] != "ok":
-        raise RuntimeError(f"study run {label}: {row['status']}: {row['message']}")
+        raise RunsFailed(f"study run {label}: {row['status']}: {row['message']}")
     x, y = row["max_abs_error_at"]
     return {"label": label, **{k: row[k] for k in COLUMNS if k in row and k != "label"},
             "max_abs_error_x": x, "max_abs_error_y": y}
@@ -48,28 +54,31 @@ def run_many(jobs: Sequence[tuple[str, Case]], workers: int = 2,
              quiet: bool = False) -> list[dict[str, Any]]:
     """Run the cases (in ``workers`` processes, the sweep's engine) and return one row of
     figures each, in the order of ``jobs``; a line on standard error as each run finishes,
-    unless ``quiet``."""
+    unless ``quiet``. A run refused is a :class:`CaseError`, one that failed otherwise
+    :class:`RunsFailed`; a signal stops the study (:class:`Interrupted`)."""
     start = time.perf_counter()
     rows: list[dict[str, Any] | None] = [None] * len(jobs)
+    count = [0]
 
-    def done(k: int, row: dict[str, Any], count: int) -> None:
+    def done(label: str, row: dict[str, Any]) -> None:
+        k = int(label)
+        count[0] += 1
         rows[k] = _study_row(jobs[k][0], row)
-        say(f"run {count}/{len(jobs)} done: {jobs[k][0]}, {rows[k]['particles_per_side']} per "
-            f"side, {row['wall_time_s']:.1f} s ({clock(time.perf_counter() - start)} in all)",
-            quiet)
+        if rows[k] is None:
+            return
+        say(f"run {count[0]}/{len(jobs)} done: {jobs[k][0]}, {rows[k]['particles_per_side']} "
+            f"per side, {row['wall_time_s']:.1f} s ({clock(time.perf_counter() - start)} in "
+            "all)", quiet)
 
     if workers <= 1 or len(jobs) <= 1:
         for k, (_, case) in enumerate(jobs):
-            done(k, run_variant(case, {}, None), k + 1)
+            done(str(k), run_variant(case, {}, None))
     else:
-        engine = Engine(workers, None)
-        try:
-            futures = {engine.submit(run_variant, case, {}, None): k
-                       for k, (_, case) in enumerate(jobs)}
-            for count, future in enumerate(engine.completed(list(futures)), 1):
-                done(futures[future], future.result(), count)
-        finally:
-            engine.close()
+        with deferred_interrupt() as interrupted:
+            LocalEngine(workers).run([(str(k), case, {}, None) for k, (_, case)
+                                      in enumerate(jobs)], done, interrupted)
+            if interrupted():
+                raise Interrupted(interrupted())
     return [r for r in rows if r is not None]
 
 

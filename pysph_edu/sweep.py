@@ -23,27 +23,44 @@ processes or on a Dask distributed scheduler; ``results.csv`` has one row per va
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import itertools
 import json
+import multiprocessing
 import os
+import signal
 import time
 import tomllib
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
 from ._fortran import FortranError
-from .case import Case, CaseError, load_case
+from .case import Case, CaseError, load_case, resolve_case_path
 from .driver import run
+from .errors import Interrupted, RunFolderError
 from .fluid import BlowUp
-from .output import write_json
+from .output import package_version, write_json, write_text
+from .paths import inside, safe_name
 from .plotting import save_figure, subplots
-from .progress import clock, say
+from .progress import clock, deferred_interrupt, say
 
 STATUS_COLUMNS = ("label", "status", "message", "wall_time_s", "folder")
 """The columns of results.csv that come before the variant's values and its summary."""
+
+FINISHED = ("ok", "refused", "blew up")
+"""Statuses that ``--resume`` keeps: a run that ended, well or not, and would end the same."""
+
+SWEEP_MARK = "sweep.json"
+"""What a sweep writes first into its folder: its name and source. A sweep uses only a folder
+that is empty or holds this file with its own name."""
+
+VARIANT_MARK = "variant.json"
+"""What a sweep writes into a variant's folder before the run: the sweep's name, the label and
+the variant's fingerprint. A variant's folder is overwritten only when it holds this file."""
 
 
 @dataclass(frozen=True)
@@ -78,8 +95,14 @@ def bundled_sweeps() -> dict[str, Path]:
     return {}
 
 
-def load_sweep(name_or_path: str | Path) -> Sweep:
-    """Read a sweep file (or a bundled sweep by name) and check every variant's case."""
+def _table(value: Any, where: str) -> dict[str, Any]:
+    """A TOML table of the sweep file, or a one-line error that says what it is instead."""
+    if not isinstance(value, dict):
+        raise CaseError(f"{where} must be a table of case keys, got {value!r}")
+    return dict(value)
+
+
+def _read_sweep(name_or_path: str | Path) -> tuple[Path, dict[str, Any]]:
     path = Path(name_or_path)
     if not path.is_file():
         path = bundled_sweeps().get(str(name_or_path), path)
@@ -87,169 +110,337 @@ def load_sweep(name_or_path: str | Path) -> Sweep:
         raise CaseError(f"{name_or_path}: no such sweep file (bundled: "
                         f"{', '.join(bundled_sweeps()) or 'none'})")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        return path, tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError) as err:
         raise CaseError(f"{path}: not a sweep file: {err}") from None
+    except OSError as err:
+        raise CaseError(f"{path}: cannot be read: {err.strerror}") from None
+
+
+def _variants(path: Path, data: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    """The [grid] product and the [[variant]] entries, each with a folder-safe label."""
+    variants: list[tuple[str, dict[str, Any]]] = []
+    grid = _table(data.get("grid", {}), f"{path}: [grid]")
+    if not all(isinstance(v, list) and v for v in grid.values()):
+        raise CaseError(f"{path}: every [grid] key takes a non-empty list of values")
+    keys = list(grid)
+    for combo in (itertools.product(*(grid[k] for k in keys)) if grid else ()):
+        values = dict(zip(keys, combo, strict=True))
+        variants.append((safe_name(_label(values), f"{path}: [grid] variant label"), values))
+    entries = data.get("variant", [])
+    if not isinstance(entries, list):
+        raise CaseError(f"{path}: [[variant]] must be a list of tables, got {entries!r}")
+    for k, entry in enumerate(entries):
+        entry = _table(entry, f"{path}: [[variant]] {k + 1}")
+        given = entry.pop("label", None)
+        label = _label(entry) if given is None else given
+        variants.append((safe_name(label, f"{path}: [[variant]] {k + 1} label"), entry))
+    return variants
+
+
+def load_sweep(name_or_path: str | Path) -> Sweep:
+    """Read a sweep file (or a bundled sweep by name) and check its names and tables."""
+    path, data = _read_sweep(name_or_path)
     head = data.get("sweep")
-    if not isinstance(head, dict) or "case" not in head:
+    if not isinstance(head, dict) or not isinstance(head.get("case"), str):
         raise CaseError(f"{path}: a sweep file needs [sweep] with case = \"...\"")
     unknown = set(data) - {"sweep", "set", "grid", "variant"}
     if unknown:
         raise CaseError(f"{path}: unknown sections {sorted(unknown)}; allowed [sweep], [set], "
                         "[grid], [[variant]]")
-    base = dict(data.get("set", {}))
-    variants: list[tuple[str, dict[str, Any]]] = []
-    grid = data.get("grid", {})
-    if grid:
-        if not all(isinstance(v, list) and v for v in grid.values()):
-            raise CaseError(f"{path}: every [grid] key takes a non-empty list of values")
-        keys = list(grid)
-        for combo in itertools.product(*(grid[k] for k in keys)):
-            values = dict(zip(keys, combo, strict=True))
-            variants.append((_label(values), values))
-    for k, entry in enumerate(data.get("variant", [])):
-        entry = dict(entry)
-        label = _safe(str(entry.pop("label", ""))) or _label(entry) or f"variant{k + 1}"
-        variants.append((label, entry))
+    base = _table(data.get("set", {}), f"{path}: [set]")
+    variants = _variants(path, data)
     if not variants:
         raise CaseError(f"{path}: no variant: give a [grid] or [[variant]] entries")
     labels = [label for label, _ in variants]
     if len(set(labels)) != len(labels):
         raise CaseError(f"{path}: two variants have the same label")
-    return Sweep(name=str(head.get("name", path.stem)), case=str(head["case"]),
-                 source=str(path), variants=tuple(variants), x=str(head.get("x", "")),
-                 y=str(head.get("y", "")), description=str(head.get("description", "")),
-                 base=base)
+    name = safe_name(head.get("name", path.stem), f"{path}: [sweep] name")
+    return Sweep(name=name, case=head["case"], source=str(path), variants=tuple(variants),
+                 x=str(head.get("x", "")), y=str(head.get("y", "")),
+                 description=str(head.get("description", "")), base=base)
 
 
-def run_variant(case: str | Case, overrides: dict[str, Any],
-                folder: str | None) -> dict[str, Any]:
+def fingerprint(case: str, values: Mapping[str, Any]) -> str:
+    """What decides a variant's result: the case file's text, the overrides, the version.
+    ``--resume`` keeps a finished row only while this is unchanged."""
+    try:
+        text = resolve_case_path(case).read_text(encoding="utf-8", errors="replace")
+    except (CaseError, OSError):
+        text = ""  # a missing case: the variant is refused, and is again if still missing
+    data = json.dumps({"case": case, "text": text, "set": dict(values),
+                       "version": package_version()}, sort_keys=True, default=repr)
+    return hashlib.sha256(data.encode("utf-8")).hexdigest()[:16]
+
+
+def run_variant(case: str | Case, overrides: dict[str, Any], folder: str | None,
+                stop: Callable[[], bool] | None = None) -> dict[str, Any]:
     """One variant (a case's name or file with overrides, or a resolved case), in whatever
     process runs it: its row of results.csv, with every scalar of its summary and its short
-    lists (a place: x, y). A variant that is refused or blows up is a row with its status and
-    message, not an exception."""
+    lists (a place: x, y). A variant that fails in any way is a row with its status and
+    message, not an exception. A folder holding an interrupted run of it is resumed."""
     start = time.perf_counter()
     row: dict[str, Any] = {"status": "ok", "message": "", "folder": folder or ""}
     try:
         resolved = case.with_(**overrides) if isinstance(case, Case) else \
             load_case(case, overrides)
-        result = run(resolved, out_dir=folder, overwrite=True)
+        resume = folder is not None and (Path(folder) / "checkpoint.npz").is_file()
+        try:
+            result = run(resolved, out_dir=folder, overwrite=True, resume=resume, stop=stop)
+        except CaseError:
+            if not resume:
+                raise
+            result = run(resolved, out_dir=folder, overwrite=True, stop=stop)  # a stale one
         row.update({k: v for k, v in result.summary.items()
                     if isinstance(v, (int, float, str, bool)) or v is None
                     or (isinstance(v, list) and len(v) <= 3
                         and all(isinstance(e, (int, float)) for e in v))})
         row["status"] = "interrupted" if result.summary["stopped_by"] == "interrupted" else "ok"
-    except CaseError as err:
+    except (CaseError, RunFolderError) as err:
         row.update(status="refused", message=str(err))
     except BlowUp as err:
         row.update(status="blew up", message=str(err))
-    except (FortranError, ValueError, OSError) as err:
+    except FortranError as err:
+        row.update(status="error", message=f"FortranError: {err}")
+    except Exception as err:  # noqa: BLE001 - any failure of one member is its row
         row.update(status="error", message=f"{type(err).__name__}: {err}")
     row["wall_time_s"] = time.perf_counter() - start
     return row
 
 
-def _finished(folder: Path) -> dict[str, Any] | None:
-    """The row of a variant whose folder already holds a finished run (for --resume)."""
-    path = folder / "row.json"
+def _finished(folder: Path, print_: str) -> dict[str, Any] | None:
+    """The row of a variant whose folder holds a finished run of the same variant."""
     try:
-        row = json.loads(path.read_text(encoding="utf-8"))
+        row = json.loads(inside(folder, "row.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):  # no row yet, or not one this sweep wrote: run it again
         return None
-    return row if isinstance(row, dict) and row.get("status") in ("ok", "refused",
-                                                                   "blew up") else None
+    if not isinstance(row, dict) or row.get("fingerprint") != print_:
+        return None  # the sweep file, the case or the version changed: run it again
+    return row if row.get("status") in FINISHED else None
 
 
-class Engine:
-    """Where the variants run: local processes, or the workers of a Dask scheduler."""
+def _claim(out: Path, sweep: Sweep) -> None:
+    """Make ``out`` this sweep's folder, or refuse it: a sweep never overwrites what it did
+    not write."""
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        raise RunFolderError(f"{out}: not a folder a sweep can use; give another --out")
+    if out.is_dir() and any(out.iterdir()):
+        try:
+            mark = json.loads(inside(out, SWEEP_MARK).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            mark = None
+        if not isinstance(mark, dict) or mark.get("sweep") != sweep.name:
+            raise RunFolderError(f"{out}: the folder holds files that sweep {sweep.name!r} did "
+                                 "not write; give another --out (a sweep never overwrites them)")
+    write_json(inside(out, SWEEP_MARK), {"sweep": sweep.name, "source": sweep.source})
 
-    def __init__(self, workers: int, dask: str | None) -> None:
-        self.client: Any = None
-        self.pool: ProcessPoolExecutor | None = None
-        if dask:
-            try:
-                from distributed import Client  # the optional dependency: pip install .[dask]
-            except ImportError:
-                raise CaseError("--dask needs dask.distributed: pip install "
-                                "'pysph-edu[dask]'") from None
-            self.client = Client(dask)
-        else:
-            self.pool = ProcessPoolExecutor(max_workers=max(1, workers))
 
-    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
-        if self.client is not None:
-            return self.client.submit(fn, *args, pure=False)
-        assert self.pool is not None
-        return self.pool.submit(fn, *args)
+def _own_folder(folder: Path, sweep: Sweep, label: str, print_: str) -> str:
+    """'' when ``folder`` is the variant's (new, empty, or marked by this sweep), which is
+    then marked; else why not."""
+    try:
+        inside(folder.parent, folder.name)
+    except RunFolderError as err:
+        return str(err)
+    if folder.exists() and not folder.is_dir():
+        return f"{folder}: exists and is not a folder"
+    if folder.is_dir() and any(folder.iterdir()):
+        try:
+            mark = json.loads((folder / VARIANT_MARK).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            mark = None
+        if not isinstance(mark, dict) or mark.get("sweep") != sweep.name:
+            return (f"{folder}: holds files that this sweep did not write; the variant was not "
+                    "run (move them away, or give another --out)")
+    write_json(folder / VARIANT_MARK, {"sweep": sweep.name, "label": label,
+                                       "fingerprint": print_})
+    return ""
 
-    def completed(self, futures: Sequence[Any]) -> Iterator[Any]:
-        if self.client is not None:
-            from distributed import as_completed as dask_completed
 
-            return iter(dask_completed(list(futures)))
-        return as_completed(list(futures))
+def _member(conn: Connection, stop: Any, case: str | Case, values: dict[str, Any],
+            folder: str | None) -> None:
+    """A local worker process: one variant, its row sent back through ``conn``."""
+    os.setpgrp()  # Ctrl-C at the terminal reaches the sweep alone; it tells us to stop
+    for sig in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
+    conn.send(run_variant(case, values, folder, stop=stop.is_set))
+    conn.close()
 
-    def close(self) -> None:
-        """Stop: runs not started are cancelled; the running ones end and write their
-        folders whole."""
-        if self.client is not None:
+
+def _died(code: int | None) -> str:
+    if code is not None and code < 0:
+        name = signal.Signals(-code).name if -code in signal.valid_signals() else str(-code)
+        return f"the worker process was killed by {name} before it returned its row"
+    return f"the worker process ended with exit status {code} before it returned its row"
+
+
+Job = tuple[str, "str | Case", dict[str, Any], "Path | None"]
+"""One variant to run: its label, its case (a name or file, or a resolved case), its overrides
+and its folder (None: written nowhere)."""
+
+
+class LocalEngine:
+    """Variants in local processes, one process each: a member that crashes or is killed is
+    a row of its own, and Ctrl-C stops the running members at their next step."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = max(1, workers)
+        self.ctx = multiprocessing.get_context("fork")
+
+    def run(self, jobs: Sequence[Job], done: Callable[[str, dict[str, Any]], None],
+            interrupted: Callable[[], int]) -> None:
+        """Run ``jobs``, ``done(label, row)`` as each one ends, until ``interrupted()``."""
+        stop = self.ctx.Event()
+        pending, running = list(jobs), {}
+        while pending or running:
+            if interrupted() and not stop.is_set():
+                stop.set()  # the running members checkpoint and return; no new one starts
+                pending.clear()
+            while pending and len(running) < self.workers and not stop.is_set():
+                label, case, values, folder = pending.pop(0)
+                mine, theirs = self.ctx.Pipe(duplex=False)
+                where = None if folder is None else str(folder)
+                proc = self.ctx.Process(target=_member, args=(theirs, stop, case, values, where),
+                                        daemon=True)
+                proc.start()
+                theirs.close()
+                running[proc.sentinel] = (proc, mine, label, time.perf_counter(), None)
+            ready = wait([r[1] for r in running.values()] + list(running), timeout=0.5)
+            for key, (proc, conn, label, began, row) in list(running.items()):
+                if row is None and conn in ready:
+                    try:
+                        row = conn.recv()
+                    except (EOFError, OSError):
+                        row = None
+                    running[key] = (proc, conn, label, began, row)
+                if key in ready or (row is not None and not proc.is_alive()):
+                    proc.join()
+                    if row is None:
+                        row = {"status": "error", "message": _died(proc.exitcode),
+                               "folder": "", "wall_time_s": time.perf_counter() - began}
+                    conn.close()
+                    del running[key]
+                    done(label, row)
+
+
+class DaskEngine:
+    """Variants on the workers of a Dask distributed scheduler."""
+
+    def __init__(self, address: str) -> None:
+        try:
+            from distributed import Client  # the optional dependency: pip install .[dask]
+        except ImportError:
+            raise CaseError("--dask needs dask.distributed: pip install "
+                            "'pysph-edu[dask]'") from None
+        try:
+            self.client = Client(address, timeout=10)
+        except (OSError, ValueError, TypeError) as err:
+            raise CaseError(f"--dask {address!r}: no Dask scheduler answers there "
+                            f"({type(err).__name__}: {err})") from None
+
+    def run(self, jobs: Sequence[Job], done: Callable[[str, dict[str, Any]], None],
+            interrupted: Callable[[], int]) -> None:
+        """Run ``jobs``, ``done(label, row)`` as each one ends, until ``interrupted()``."""
+        from distributed import wait as dask_wait
+
+        futures = {self.client.submit(run_variant, case, values,
+                                      None if folder is None else str(folder), pure=False):
+                   (label, time.perf_counter()) for label, case, values, folder in jobs}
+        try:
+            while futures and not interrupted():
+                try:
+                    finished = dask_wait(list(futures), timeout=0.5,
+                                         return_when="FIRST_COMPLETED")
+                except TimeoutError:  # none done yet: look at the signals again
+                    continue
+                for future in finished.done:
+                    label, began = futures.pop(future)
+                    try:
+                        row = future.result()
+                    except Exception as err:  # noqa: BLE001 - a worker lost, a task failed
+                        row = {"status": "error", "message": f"{type(err).__name__}: {err}",
+                               "folder": "", "wall_time_s": time.perf_counter() - began}
+                    done(label, row)
+        finally:
+            for future in futures:
+                future.cancel()
             self.client.close()
-        elif self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _jobs(sweep: Sweep, out: Path, resume: bool,
+          rows: dict[str, dict[str, Any]]) -> list[Job]:
+    """The variants to run; the others get their rows (kept from a resumed sweep, or refused
+    because their folder is not this sweep's)."""
+    todo = []
+    for label, values in sweep.variants:
+        values = {**sweep.base, **values}
+        print_ = fingerprint(sweep.case, values)
+        folder = out / label
+        done = _finished(folder, print_) if resume else None
+        if done is not None:
+            rows[label] = done
+            continue
+        why = _own_folder(folder, sweep, label, print_)
+        if why:
+            rows[label] = {"label": label, **{f"set.{k}": v for k, v in values.items()},
+                           "status": "refused", "message": why, "folder": str(folder),
+                           "wall_time_s": 0.0, "fingerprint": print_}
+        else:
+            todo.append((label, sweep.case, values, folder))
+    return todo
 
 
 def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None,
               dask: str | None = None, resume: bool = False) -> list[dict[str, Any]]:
     """Every variant of the sweep, into ``out/<label>/``; returns the rows in the sweep's
-    order and writes ``out/results.csv``. Ctrl-C stops the sweep: the finished rows are kept
-    and written, and ``resume`` later runs only the rest."""
+    order and writes ``out/results.csv``. A signal (Ctrl-C) stops the running variants at
+    their next step (each writes its checkpoint), writes the finished rows and raises
+    :class:`Interrupted`; ``resume`` later runs only the rest."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    _claim(out, sweep)
     rows: dict[str, dict[str, Any]] = {}
-    todo = []
-    for label, values in sweep.variants:
-        done = _finished(out / label) if resume else None
-        if done is not None:
-            rows[label] = done
-        else:
-            todo.append((label, {**sweep.base, **values}, out / label))
+    todo = _jobs(sweep, out, resume, rows)
+    kept = sum(1 for r in rows.values() if r.get("status") in FINISHED and resume)
     start, total = time.perf_counter(), len(sweep.variants)
-    if rows:
-        say(f"{len(rows)} of {total} runs already finished in {out}/: skipped")
-    engine = Engine(workers or os.cpu_count() or 1, dask)
-    try:
-        futures = {engine.submit(run_variant, sweep.case, values, str(folder)): (label, values)
-                   for label, values, folder in todo}
-        for future in engine.completed(list(futures)):
-            label, values = futures[future]
-            row = {"label": label, **{f"set.{k}": v for k, v in values.items()},
-                   **future.result()}
-            rows[label] = row
-            Path(row["folder"]).mkdir(parents=True, exist_ok=True)
-            write_json(Path(row["folder"]) / "row.json", row)  # atomic: whole, or not there
-            say(f"run {len(rows)}/{total} done: {label}, {row['status']}, "
-                f"{row['wall_time_s']:.1f} s ({clock(time.perf_counter() - start)} in all)")
-    except KeyboardInterrupt:
-        say(f"interrupted: the {len(rows)} of {total} runs finished are kept in {out}/; "
-            "--resume runs the rest")
-        raise
-    finally:
-        engine.close()
-        write_results([rows[label] for label, _ in sweep.variants if label in rows],
-                      out / "results.csv")
+    if resume and kept:
+        say(f"{kept} of {total} runs already finished in {out}/: skipped")
+    values_of = {label: values for label, _, values, _ in todo}
+
+    def done(label: str, result: dict[str, Any]) -> None:
+        row = {"label": label, **{f"set.{k}": v for k, v in values_of[label].items()},
+               **result, "fingerprint": fingerprint(sweep.case, values_of[label])}
+        rows[label] = row
+        if row["status"] != "interrupted":  # an interrupted run is its checkpoint, not a row
+            write_json(out / label / "row.json", row)  # atomic: whole, or not there
+        say(f"run {len(rows)}/{total} done: {label}, {row['status']}, "
+            f"{row['wall_time_s']:.1f} s ({clock(time.perf_counter() - start)} in all)")
+
+    with deferred_interrupt() as interrupted:
+        try:
+            engine = DaskEngine(dask) if dask else LocalEngine(workers or os.cpu_count() or 1)
+            engine.run(todo, done, interrupted)
+        finally:
+            write_results([rows[label] for label, _ in sweep.variants if label in rows],
+                          out / "results.csv")
+        if interrupted():
+            say(f"interrupted: the {sum(r['status'] != 'interrupted' for r in rows.values())} "
+                f"of {total} runs finished are kept in {out}/; --resume runs the rest")
+            raise Interrupted(interrupted())
     return [rows[label] for label, _ in sweep.variants]
 
 
 def write_results(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
-    """results.csv: the status columns, the variant's values, then every summary scalar."""
+    """results.csv (atomically): the status columns, the variant's values, then every
+    summary scalar."""
     columns = list(STATUS_COLUMNS)
     for row in rows:
         columns += [k for k in row if k not in columns]
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns, restval="")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow(row)
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=columns, restval="")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow(row)
+    write_text(path, text.getvalue())
     return path
 
 

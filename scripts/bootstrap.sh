@@ -49,10 +49,11 @@ PATH="$(cd "$VENV/bin" && pwd):$PATH"
 export PATH
 
 stamp="$VENV/.pysph-edu-installed"
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ meson.build -nt "$stamp" ]; then
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ meson.build -nt "$stamp" ] \
+   || [ scripts/bootstrap.sh -nt "$stamp" ]; then
   echo "pysph-edu: installing the build and test dependencies into $VENV" >&2
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
-    "meson-python>=0.15" "meson>=1.1" ninja "numpy>=2" "matplotlib>=3.7" "pytest>=7" "hypothesis>=6" meshio \
+    "meson-python>=0.15" "meson>=1.1" ninja "numpy>=2" "matplotlib>=3.7" "pytest>=7" "pytest-xdist>=3" "hypothesis>=6" meshio \
     "dask[distributed]>=2023.1"
   echo "pysph-edu: building the Fortran extension (editable install: it rebuilds on import)" >&2
   rm -rf build

@@ -58,15 +58,17 @@ RUNS: dict[str, tuple[str, dict[str, Any]]] = {
 
 def one(item: tuple[str, tuple[str, dict[str, Any]], str]) -> tuple[str, dict[str, Any]]:
     from pysph_edu.case import load_case
-    from pysph_edu.cli import run_case
     from pysph_edu.fluid import BlowUp
+    from pysph_edu.report import draw_run_figures, run_case
 
     label, (name, overrides), out = item
     start = time.perf_counter()
     try:
-        summary, _ = run_case(load_case(name, overrides), Path(out) / label, progress=False,
-                              figures=label in ("dam_break_a32", "still_tank_eos_20s"),
-                              overwrite=True)
+        result = run_case(load_case(name, overrides), Path(out) / label, progress=False,
+                          overwrite=True)
+        if label in ("dam_break_a32", "still_tank_eos_20s"):
+            draw_run_figures(result, Path(out) / label)
+        summary = result.summary
     except BlowUp as err:  # a failure stays in its own row; the other runs go on
         print(f"-- {label}: {name} {overrides} BLEW UP: {err}", flush=True)
         return label, {"blew_up": str(err)}

@@ -50,7 +50,7 @@ def test_overrides_bare_qualified_and_aliases() -> None:
     ({"dt": "fast"}, "numerics.dt = 'fast': expected float, got str"),
     ({"kernel": "gauss"}, "numerics.kernel = 'gauss': allowed values are"),
     ({"boundary": "type3"}, "numerics.boundary = 'type3': allowed values are type1, type2"),
-    ({"diffusivity": 0}, "physics.diffusivity = 0.0: allowed > 0"),
+    ({"diffusivity": 0}, "physics.diffusivity = 0.0: allowed 1e-12 to 1e6"),
     ({"steady_tolerance": -1}, "allowed > 0"),
     ({"support_radius": 0.5}, "numerics.support_radius = 0.5: allowed 1 to 10"),
     ({"every": 0}, "output.every = 0"),

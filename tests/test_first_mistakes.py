@@ -90,7 +90,7 @@ def test_any_side_temperatures_are_compared_with_the_series() -> None:
 
 
 def test_a_case_name_is_a_safe_file_name() -> None:
-    for bad in ("/somewhere", "../x", "a/b", ".hidden", "", "x" * 65):
+    for bad in ("/somewhere", "../x", "a/b", ".hidden", "", "x" * 121):
         with pytest.raises(CaseError, match="case.name"):
             load_case("heat_plate", {"name": bad})
     assert load_case("heat_plate", {"name": "lab-2.kernel_lucy"}).name == "lab-2.kernel_lucy"

@@ -119,9 +119,11 @@ def test_a_signal_after_the_loop_waits_until_the_run_is_written(tmp_path: Path,
         return finish(*args, **kwargs)
 
     monkeypatch.setattr(driver, "_finish", interrupted_finish)
-    result = pysph_edu.run(load_case("heat_plate", {"particles_per_side": 8}), out_dir=tmp_path)
-    assert result.summary["stopped_by"] == "accuracy"
+    with pytest.raises(KeyboardInterrupt):  # LateInterrupt: it stops once written whole
+        pysph_edu.run(load_case("heat_plate", {"particles_per_side": 8}), out_dir=tmp_path)
     assert {"summary.json", "final.npz", "manifest.json"} <= {p.name for p in tmp_path.iterdir()}
+    summary = pysph_edu.load(tmp_path).summary
+    assert summary["stopped_by"] == "accuracy" and not (tmp_path / "run.lock").exists()
 
 
 @pytest.mark.parametrize("damage", ["garbage", "truncated", "another case", "another version"])
@@ -158,7 +160,8 @@ def test_a_bad_checkpoint_is_one_line_and_exit_2(damage: str, tmp_path: Path) ->
 
 @pytest.mark.parametrize(("sets", "says"), [
     (["t_end=inf"], "numerics.t_end"),
-    (["t_end=1e308"], "time steps"),
+    (["t_end=1e308"], "numerics.t_end"),
+    (["t_end=1e11"], "time steps"),
     (["figure_times=[nan]"], "figure_times"),
     (["name=../x"], "case.name"),
     (["name=/somewhere"], "case.name"),

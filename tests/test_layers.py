@@ -16,6 +16,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "pysph_edu"
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("the compiled facade (f2py)", ("_core",)),
     ("the Fortran handle and its tables", ("_fortran",)),
+    ("the errors and the one table of exit statuses", ("errors",)),
+    ("names that become paths, files kept inside their folder, the run lock", ("paths",)),
     ("progress bars and stage clocks; files", ("progress", "output")),
     ("kernels and the neighbour search", ("kernels", "search")),
     ("the case schema and its rules", ("case",)),
@@ -32,6 +34,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("what a run prints", ("report",)),
     ("the paper's figure book", ("figures",)),
     ("the command line", ("cli",)),
+    ("the command's light entry point", ("_launch",)),
     ("the package", ("__init__", "__main__")),
 )
 """docs/architecture.md shows the same layers. A module imports from lower layers only."""

@@ -34,7 +34,8 @@ def test_a_signal_then_resume_is_bit_for_bit(signum: int, tmp_path: Path) -> Non
         time.sleep(0.02)
     proc.send_signal(signum)  # Ctrl-C, or a batch system's SIGTERM: the run checkpoints
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
+    codes = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGHUP: 129}  # 128 + the signal
+    assert proc.returncode == codes[signum], err
     assert "--resume" in err and "Traceback" not in err
     cut = json.loads((out / "summary.json").read_text())
     assert cut["stopped_by"] == "interrupted" and 0 < cut["t_end"] < 0.5
