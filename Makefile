@@ -35,7 +35,7 @@ test-checked: setup
 	@echo "pysph-edu: building the checked extension (-fcheck=all -ffpe-trap=invalid,zero,overflow)"
 	@PATH="$(abspath $(CHECKED))/bin:$$PATH" $(CHECKED)/bin/python -m pip install -q \
 		--disable-pip-version-check --no-build-isolation \
-		-Csetup-args=-Dchecked=true -Cbuild-dir=build/checked .
+		--config-settings=setup-args=-Dchecked=true --config-settings=build-dir=build/checked .
 	@rm -rf build/checked-tests && mkdir -p build/checked-tests && cp -r tests build/checked-tests/
 	cd build/checked-tests && ../../$(CHECKED)/bin/python -m pytest -q -p no:cacheprovider \
 		$(addprefix tests/,$(UNIT_TESTS))
