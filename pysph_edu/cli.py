@@ -539,7 +539,9 @@ def _add_studies(sub: Any) -> None:
                    "scheduler (dask scheduler; dask worker ADDRESS): the runs go to its workers")
     p.add_argument("--out", help="output folder (default out/sweeps/<sweep name>)")
     p.add_argument("--resume", action="store_true",
-                   help="skip the variants whose folders hold a finished run")
+                   help="skip the variants whose folders hold a finished run of the same "
+                   "variant (same case file, values and version); continue an interrupted "
+                   "one from its checkpoint")
     p.set_defaults(func=cmd_sweep)
 
     p = _sub(sub, "export", "write a case as a PySPH 1.0b2 application (its MPI path)",
