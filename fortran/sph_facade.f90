@@ -57,7 +57,8 @@ module sph_facade
 
 contains
 
-  ! ---------------------------------------------------------------- tables
+  ! ---------------------------------------------------------------- not an equation:
+  ! the core's tables and the build, for the Python side (a run's record lists them last)
 
   !> The core's tables, for the Python side to check its copies against: the
   !> kernel identifiers (sph_kernels, the first n_ids of 16 entries), their support

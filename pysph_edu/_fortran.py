@@ -6,11 +6,127 @@ with the Fortran parameters (``sph_facade::tables``).
 
 from __future__ import annotations
 
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+from functools import cache
+from pathlib import Path
+from typing import Any
+
 from . import _core
 
-core = _core.sph_facade
+
+class _RecordingFacade:
+    """The f2py facade behind one attribute look-up that notes which routines a run calls.
+
+    The first look-up of a routine caches it on this object, so that later calls cost what
+    a call on the module itself costs; :func:`recording` empties that cache, so that within
+    a record every routine is noted once, at its first call."""
+
+    def __init__(self, module: Any) -> None:
+        self.__dict__["_module"] = module
+        self.__dict__["_calls"] = None
+
+    def __getattr__(self, name: str) -> Any:
+        value = getattr(self.__dict__["_module"], name)
+        calls = self.__dict__["_calls"]
+        if calls is not None and name not in calls:
+            calls[name] = ""  # a facade routine: its stage is its core module's
+        self.__dict__[name] = value
+        return value
+
+    def _forget(self) -> None:
+        for key in [k for k in self.__dict__ if not k.startswith("_")]:
+            del self.__dict__[key]
+
+
+core: Any = _RecordingFacade(_core.sph_facade)
 """The f2py wrapper of ``fortran/sph_facade.f90``: every routine the Python side calls,
 each with the name of the core routine it forwards to."""
+
+
+@contextmanager
+def recording() -> Iterator[dict[str, str]]:
+    """Note every facade routine called inside the block, and the Python routines that
+    :func:`note` names (the integrators, the set-up, the output): ``{name: stage}`` in the
+    order of their first call ("" for a facade routine, whose stage is its module's)."""
+    calls: dict[str, str] = {}
+    outer = core.__dict__["_calls"]
+    core._forget()
+    core.__dict__["_calls"] = calls
+    try:
+        yield calls
+    finally:
+        core.__dict__["_calls"] = outer
+        core._forget()
+
+
+def recorded() -> dict[str, str]:
+    """The record being kept so far ({} outside one): a checkpoint carries it."""
+    return dict(core.__dict__["_calls"] or {})
+
+
+def note(name: str, stage: str) -> None:
+    """A routine written in Python (``leapfrog``, ``build_tank``, ...) was called, in
+    ``stage`` of the flowchart: noted in the record, if one is being kept."""
+    calls = core.__dict__["_calls"]
+    if calls is not None and name not in calls:
+        calls[name] = stage
+
+
+STAGE_OF_MODULE = {
+    "sph_kernels": "kernel_definition",
+    "sph_search": "neighbour_search",
+    "sph_boundaries": "boundary_conditions",
+    "sph_eos": "pressure",
+    "sph_density": "mass_conservation",
+    "sph_forces": "surface_forces",
+    "sph_external": "external_forces",
+    "sph_energy": "energy_equation",
+    "sph_corrections": "cspm",
+    "sph_integration": "time_integration",
+    "sph_accuracy": "accuracy",
+}
+"""The flowchart routine (a case's [routines] toggle) that switches a module on."""
+
+STAGE_ORDER = ("initial_conditions", "boundary_conditions", "neighbour_search", "pressure",
+               "kernel_definition", "cspm", "mass_conservation", "surface_forces",
+               "external_forces", "energy_equation", "momentum_equation", "time_integration",
+               "output", "accuracy", "not an equation")
+"""The flowchart's order of stages (Fig. 8), CSPM beside the kernel it corrects, and the
+facade's helpers that compute no equation last."""
+
+
+def fortran_dir() -> Path:
+    """The Fortran sources: installed with the package, or the checkout's ``fortran/``."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "fortran", here.parent / "fortran"):
+        if candidate.is_dir() and any(candidate.glob("sph_*.f90")):
+            return candidate
+    raise FileNotFoundError("the Fortran sources are not installed with this package")
+
+
+@cache
+def module_of_routine() -> dict[str, str]:
+    """The core module of every public routine, read from the Fortran sources."""
+    found: dict[str, str] = {}
+    for path in sorted(fortran_dir().glob("sph_*.f90")):
+        if path.stem == "sph_facade":  # it forwards: the equation is in the core module
+            continue
+        text = path.read_text(encoding="utf-8")
+        for names in re.findall(r"^\s*public\s*::\s*(.*)$", text, flags=re.M):
+            for name in names.split(","):
+                found.setdefault(name.strip(), path.stem)
+    return found
+
+
+def called(calls: dict[str, str]) -> list[dict[str, str]]:
+    """A record as ``summary.json`` keeps it (``routines_called``): each routine with its
+    stage, in the flowchart's order of stages, alphabetically within a stage."""
+    modules = module_of_routine()
+    rows = [{"routine": name, "stage": stage or STAGE_OF_MODULE.get(
+        modules.get(name, ""), "not an equation")} for name, stage in calls.items()]
+    return sorted(rows, key=lambda r: (STAGE_ORDER.index(r["stage"]), r["routine"]))
 
 STATUS_OK = 0
 STATUS_OVERFLOW = 1

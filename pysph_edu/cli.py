@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import signal
@@ -154,7 +155,25 @@ def cmd_keys(args: argparse.Namespace) -> int:
     return 0
 
 
+def _explain_case(args: argparse.Namespace) -> int:
+    """``explain --case NAME``: the routines the case calls, stage by stage, from its record."""
+    if args.name:
+        raise CaseError("explain: give a NAME or --case CASE, not both")
+    rows = explain.record(load_case(args.case, _overrides(args.set)))
+    if args.json:
+        print(json.dumps({"routines": rows}, indent=1))
+        return 0
+    print(f"{'stage':<22} routine")
+    for row in rows:
+        print(f"{row['stage']:<22} {row['routine']}")
+    return 0
+
+
 def cmd_explain(args: argparse.Namespace) -> int:
+    if args.case:
+        return _explain_case(args)
+    if args.json or args.set:
+        raise CaseError("explain: --json and --set go with --case CASE")
     if args.markdown:
         print(explain.markdown(), end="")
         return 0
@@ -217,6 +236,11 @@ def cmd_check(args: argparse.Namespace) -> int:
     else:
         tank_run = TankRun(case)
         tank_run.start()  # steps 2 to 10 at t = 0: the rates the first step is taken from
+        try:
+            tank_run.check()  # 13 on the starting state, as a run does before its first step
+        except BlowUp as err:
+            raise CaseError(f"{case.source}: the starting state fails step 13's checks: "
+                            f"{err}") from None
         tank, cst = tank_run.tank, tank_run.cst
         dt, _ = tank_run.time_step()
         steps = case.numerics.t_end / dt
@@ -483,11 +507,18 @@ def _add_teaching(sub: Any) -> None:
     """``pysph-edu explain`` and ``flowchart``: the equations, the routines, Fig. 8."""
     p = _sub(sub, "explain", "a paper equation, a routine or a stage: formula, Fortran, cases",
              "  pysph-edu explain\n  pysph-edu explain eq13\n  pysph-edu explain tait\n"
-             "  pysph-edu explain neighbour_search\n  pysph-edu explain lattice")
+             "  pysph-edu explain neighbour_search\n  pysph-edu explain lattice\n"
+             "  pysph-edu explain --case dam_break --json")
     p.add_argument("name", nargs="?", help="eq13, tait, cubic_spline, grid_search, a stage of "
                    "Fig. 8 (neighbour_search, ...); lattice: the moments of every kernel on the "
                    "lattice, by h")
     p.add_argument("--markdown", action="store_true", help="the table as docs/equations.md")
+    p.add_argument("--case", help="a case: the routines its run calls, stage by stage (read "
+                   "from the record of a short run of it: summary.json's routines_called)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="with --case: " + SET_HELP)
+    p.add_argument("--json", action="store_true", help="with --case: as JSON, "
+                   '{"routines": [...]}')
     p.set_defaults(func=cmd_explain)
 
     p = _sub(sub, "flowchart", "Fig. 8 with the routines a case switches on",

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fortran import FortranError
+from ._fortran import STAGE_ORDER, FortranError, called, recorded, recording
 from .case import MOST_STEPS, Case, CaseError
 from .errors import BlowUp, Interrupted, LateInterrupt, RunFolderError
 from .fluid import TankRun
@@ -101,15 +101,16 @@ class Loop:
         """Everything the loop carries from one step to the next, to resume bit for bit."""
         p = self.problem
         meta = {"version": package_version(), "problem": p.case.case.problem,
-                "case": p.case.as_dict(), "scalars": p.scalars(),
+                "case": p.case.as_dict(), "scalars": p.scalars(), "routines": recorded(),
                 "frame_times": self.frame_times, "output_times": self.output_times,
                 "checks": self.checks}
         write_npz(path, **p.carried(), **{f"history_{k}": np.array(v)
                                           for k, v in self.history.items()},
                   **frame_arrays(self.frames), meta=json.dumps(meta))
 
-    def resume(self, path: Path) -> None:
-        """Continue from a checkpoint written by :meth:`save_checkpoint` for the same case."""
+    def resume(self, path: Path) -> dict[str, str]:
+        """Continue from a checkpoint written by :meth:`save_checkpoint` for the same case;
+        the record of the routines called before it."""
         p = self.problem
         if not path.is_file():
             raise CaseError(f"{path}: no checkpoint to resume from (a run writes one when it "
@@ -147,6 +148,7 @@ class Loop:
         self.good_step = p.step
         if self.writer is not None:
             self.writer.resume(self.output_times)
+        return dict(meta["routines"])
 
 
 def _number(value: Any, whole: bool = False) -> bool:
@@ -203,6 +205,11 @@ def _check_meta(path: Path, meta: Any, p: Problem) -> None:
         refuse("output_times are not times of this run before the checkpoint")
     if not _number(meta.get("checks"), True) or not 0 <= meta["checks"] <= step + 1:
         refuse(f"checks = {meta.get('checks')!r}")
+    routines = meta.get("routines")
+    if not isinstance(routines, dict) or not all(
+            isinstance(k, str) and k.isidentifier() and v in ("", *STAGE_ORDER)
+            for k, v in routines.items()):
+        refuse("routines must name the routines called so far, each with its stage")
 
 
 def _checked_history(path: Path, data: Any, p: Problem) -> dict[str, list[float]]:
@@ -269,10 +276,11 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool = False,
         raise CaseError(f"checkpoint_every = {checkpoint_every!r}: give seconds >= 0 (0: only "
                         "when interrupted)")
     notes: list[str] = []
-    with _held(out, notes):
+    with _held(out, notes), recording() as calls:  # calls: the record of what the run calls
         for note in notes:
             say(note)
-        return _run(case, out, progress, resume, overwrite, stop, checkpoint_every, wall_start)
+        return _run(case, out, progress, resume, overwrite, stop, checkpoint_every, wall_start,
+                    calls)
 
 
 def run_or_stop(case: Case, **options: Any) -> Any:
@@ -297,7 +305,8 @@ def _held(out: Path | None, notes: list[str]) -> Iterator[None]:
 
 
 def _run(case: Case, out: Path | None, progress: bool, resume: bool, overwrite: bool,
-         stop: Callable[[], bool] | None, checkpoint_every: float, wall_start: float) -> Any:
+         stop: Callable[[], bool] | None, checkpoint_every: float, wall_start: float,
+         calls: dict[str, str]) -> Any:
     # Ctrl-C, SIGTERM or SIGHUP from here on stop the loop between two steps and the run is
     # written as it stands; after the loop they wait until every file is on disk
     with deferred_interrupt() as signalled:
@@ -311,7 +320,7 @@ def _run(case: Case, out: Path | None, progress: bool, resume: bool, overwrite: 
         problem = problem_for(case)
         loop = Loop(problem, out)
         if resume:
-            loop.resume(out / "checkpoint.npz")
+            calls.update(loop.resume(out / "checkpoint.npz"))  # what ran before the cut
         else:
             problem.start()
             _first_output(loop)
@@ -320,6 +329,7 @@ def _run(case: Case, out: Path | None, progress: bool, resume: bool, overwrite: 
         summary = _finish(loop, stopped_by, loop_time, first_step, clock, resume)
         if stopped_by == "interrupted":
             summary["interrupted_by"] = signal.Signals(interrupted() or signal.SIGINT).name
+        summary["routines_called"] = called(calls)
         summary["wall_time_s"] = time.perf_counter() - wall_start
         if out is not None:
             write_json(out / "summary.json", summary)

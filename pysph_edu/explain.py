@@ -8,26 +8,18 @@ output of ``pysph-edu explain --markdown`` and a test compares the two.
 
 from __future__ import annotations
 
+import functools
+import importlib
+import inspect
 import re
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-from .case import Case, bundled_cases, load_case
-
-STAGE_OF_MODULE = {
-    "sph_kernels": "kernel_definition",
-    "sph_search": "neighbour_search",
-    "sph_boundaries": "boundary_conditions",
-    "sph_eos": "pressure",
-    "sph_density": "mass_conservation",
-    "sph_forces": "surface_forces",
-    "sph_external": "external_forces",
-    "sph_energy": "energy_equation",
-    "sph_corrections": "cspm",
-    "sph_integration": "time_integration",
-    "sph_accuracy": "accuracy",
-}
-"""The flowchart routine (a case's [routines] toggle) that switches a module on."""
+from ._fortran import STAGE_OF_MODULE, fortran_dir
+from .case import Case, acoustic_dt, bundled_cases, load_case
+from .driver import run
 
 TOGGLE_OF_ROUTINE = {
     "artificial_viscosity": "artificial_viscosity",
@@ -37,6 +29,11 @@ TOGGLE_OF_ROUTINE = {
     "shepard_density": "cspm",
 }
 """Routines with a toggle of their own."""
+
+SETTING_OF_ROUTINE = {"predictor_corrector": "integrator=predictor_corrector",
+                      "reflect_planes": "boundary=reflection", "summation_density":
+                      "density=summation"}
+"""The --set that makes a case call a routine no bundled case calls (beyond the toggles)."""
 
 ALIASES = {
     "tait": "tait_pressure", "eos": "tait_pressure", "laplacian": "laplacian",
@@ -62,19 +59,12 @@ class Routine:
     equations: list[str] = field(default_factory=list)
     wrapped: bool = False  # the facade has a routine of this name, which Python calls
     references: list[str] = field(default_factory=list)
+    python: str = ""  # a routine written in Python: its dotted name
+    stage: str = ""  # the flowchart stage of a Python routine (a Fortran one: its module's)
 
     @property
     def where(self) -> str:
-        return f"fortran/{self.path.name}:{self.line}"
-
-
-def fortran_dir() -> Path:
-    """The Fortran sources: installed with the package, or the checkout's ``fortran/``."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "fortran", here.parent / "fortran"):
-        if candidate.is_dir() and any(candidate.glob("sph_*.f90")):
-            return candidate
-    raise FileNotFoundError("the Fortran sources are not installed with this package")
+        return f"{self.path.parent.name}/{self.path.name}:{self.line}"
 
 
 _START = re.compile(r"^\s*(?:pure\s+|elemental\s+|real\(dp\)\s+|integer\s+|logical\s+)*"
@@ -132,51 +122,39 @@ def routines() -> list[Routine]:
     return found
 
 
-def uses(case: Case) -> dict[str, bool]:
-    """Which core routines a resolved case really calls (the Python loops' own choices)."""
-    r, n = case.routines, case.numerics
+RECORD_STEPS = 12
+"""Steps of the short run whose record :func:`record` reads: more than the fluids' check and
+record intervals (10 steps), so that every routine of the loop is called."""
+
+
+def record(case: Case) -> list[dict[str, str]]:
+    """The routines ``case`` calls, with their stages, in the flowchart's order: the record
+    (``routines_called``) of the same code path run for a few steps into a scratch folder,
+    never a second table of what a case would call."""
+    n = case.numerics
     if case.case.problem == "heat_diffusion":
-        return {
-            "kernel": True, "direct_search": n.search == "direct",
-            "grid_search": n.search == "grid", "neighbour_lists": True,
-            "neighbour_kernels": True,
-            "mirror_temperature": n.boundary == "type2" and r.boundary_conditions,
-            "laplacian_weights": True, "laplacian": True,
-            "cspm_laplacian_weights": r.cspm or n.laplacian == "cspm",
-            "consistent_laplacian_weights": n.laplacian == "consistent",
-            "temperature_rate": r.energy_equation, "explicit_euler": True,
-            "diffusion_dt_limit": True, "largest_change": True,
-        }
-    walls, forces = r.boundary_conditions, r.surface_forces
-    contour = n.boundary == "type1" or (n.boundary == "type2" and n.contour)
-    continuity = n.density == "continuity" and r.mass_conservation
-    summation = n.density == "summation" and r.mass_conservation
-    return {
-        "kernel": True, "pair_kernels": True, "grid_search": n.search == "grid",
-        "direct_search": n.search == "direct", "split_pairs": contour and walls,
-        "reflect_planes": walls and (n.boundary == "reflection" or n.wall_backstop),
-        "adami_wall_state": n.boundary == "type2" and walls, "tait_pressure": r.pressure,
-        "tait_b": True, "tait_density": n.pressure == "full",
-        "summation_density": summation and not r.cspm,
-        "shepard_density": summation and r.cspm,
-        "continuity_rate": continuity,
-        "density_diffusion_rate": continuity and r.density_diffusion,
-        "pressure_acceleration": forces and not r.cspm,
-        "cspm_gradient_matrices": forces and r.cspm,
-        "pressure_acceleration_cspm": forces and r.cspm,
-        "morris_viscosity": forces and r.morris_viscosity,
-        "artificial_viscosity": forces and r.artificial_viscosity,
-        "add_gravity": r.external_forces == (n.pressure == "full"),
-        "lennard_jones": contour and walls,
-        "cfl_time_step": n.fixed_dt == 0, "explicit_euler": True,
-        "interpolate_at_points": case.case.problem == "still_tank",
-    }
+        short = case.with_(t_max=min(n.t_max, RECORD_STEPS * n.dt))
+    else:
+        step = n.fixed_dt if n.fixed_dt > 0 else acoustic_dt(case)
+        short = case.with_(t_end=min(n.t_end, RECORD_STEPS * step))
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = run(short, out_dir=Path(tmp) / "run", checkpoint_every=0).summary
+    return list(summary["routines_called"])
+
+
+def uses(case: Case) -> dict[str, bool]:
+    """Which routines a case calls, by name, read from its :func:`record`."""
+    return {r["routine"]: True for r in record(case)}
+
+
+@functools.cache
+def _bundled_record(name: str) -> frozenset[str]:
+    return frozenset(r["routine"] for r in record(load_case(name)))
 
 
 def cases_using(routine: Routine) -> list[str]:
-    """The bundled cases that call this routine, from each case's resolved options."""
-    return [name for name, path in bundled_cases().items()
-            if uses(load_case(path)).get(routine.name, False)]
+    """The bundled cases that call this routine, from each case's own record."""
+    return [name for name in bundled_cases() if routine.name in _bundled_record(name)]
 
 
 PAPER_EQUATIONS: dict[int, tuple[str, str]] = {
@@ -215,16 +193,48 @@ def equation_text(number: int) -> str:
     return f"Eq. ({number}): {what}\n{why}"
 
 
+PYTHON_ROUTINES = {
+    "build_plate": ("heat", "build_plate", "initial_conditions"),
+    "build_tank": ("fluid", "build_tank", "initial_conditions"),
+    "leapfrog": ("integrators", "LeapFrog", "time_integration"),
+    "predictor_corrector": ("integrators", "PredictorCorrector", "time_integration"),
+    "write_snapshot": ("output", "SnapshotWriter", "output"),
+    "check_state": ("fluid", "TankRun.check", "accuracy"),
+}
+"""The routines of the flowchart that are written in Python (the set-up of the particles,
+the integrators, the output): the name a run's record gives them, their module and object."""
+
+
+def python_routines() -> list[Routine]:
+    """The Python routines of :data:`PYTHON_ROUTINES`, with their docstrings and source."""
+    found = []
+    for name, (module, attr, stage) in PYTHON_ROUTINES.items():
+        obj: Any = importlib.import_module(f"pysph_edu.{module}")
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+        source, line = inspect.getsourcelines(obj)
+        doc = (inspect.getdoc(obj) or "").splitlines()
+        equations = [f"Eq. ({n})" for n in re.findall(r"Eq\.\s*\((\d+)\)", doc[0] if doc else "")]
+        found.append(Routine(name=name, module=f"pysph_edu.{module}",
+                             path=Path(inspect.getsourcefile(obj) or ""), line=line, doc=doc,
+                             source=[s.rstrip("\n") for s in source], equations=equations,
+                             python=f"pysph_edu.{module}.{attr}", stage=stage))
+    return found
+
+
 def find(query: str) -> list[Routine]:
-    """Routines matching a name, an alias (``tait``) or an equation (``eq13``)."""
+    """Routines matching a name, an alias (``tait``), an equation (``eq13``) or a stage of
+    the flowchart (its Fortran module's routines and its Python ones)."""
     q = query.strip().lower().replace("-", "_")
-    everything = routines()
+    python = python_routines()
+    staged = [r for r in python if r.stage == q]
+    if q in STAGE_NAMES or staged:
+        return [r for r in routines() if r.module == STAGE_NAMES.get(q)] + staged
+    everything = routines() + python
     m = re.fullmatch(r"eq\.?\s*\(?(\d+)\)?", q)
     if m:
         eq = f"Eq. ({m.group(1)})"
         return [r for r in everything if eq in r.equations]
-    if q in STAGE_NAMES:  # a stage of the flowchart: every routine of its module
-        return [r for r in everything if r.module == STAGE_NAMES[q]]
     q = ALIASES.get(q, q)
     exact = [r for r in everything if r.name == q]
     return exact or [r for r in everything if q in r.name]
@@ -232,12 +242,19 @@ def find(query: str) -> list[Routine]:
 
 def describe(routine: Routine) -> str:
     """The full text that ``pysph-edu explain NAME`` prints for one routine."""
+    users = cases_using(routine)
+    setting = SETTING_OF_ROUTINE.get(routine.name) or (
+        f"{TOGGLE_OF_ROUTINE[routine.name]}=true" if routine.name in TOGGLE_OF_ROUTINE else "")
+    if not users and setting:
+        users = [f"none of the bundled cases; --set {setting} makes one call it (pysph-edu "
+                 f"run dam_break --set {setting})"]
+    called_as = routine.python or (f"core.{routine.name}" if routine.wrapped
+                                   else "- (used inside the core)")
     lines = [f"{routine.name}  ({routine.module}, {routine.where})",
              "equations: " + (", ".join(routine.equations) or "-"),
              "follows: " + ("; ".join(routine.references) or "-"),
-             "called from Python as: " + (f"core.{routine.name}" if routine.wrapped
-                                          else "- (used inside the core)"),
-             "cases that call it: " + (", ".join(cases_using(routine)) or "-"), "",
+             "called from Python as: " + called_as,
+             "cases that call it: " + (", ".join(users) or "-"), "",
              *routine.source]
     return "\n".join(lines)
 

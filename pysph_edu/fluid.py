@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core
+from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
 from .case import Case, CaseError, sound_speed
 from .errors import BlowUp
 from .integrators import INTEGRATORS, FluidArrays
@@ -147,6 +147,7 @@ def build_tank(case: Case) -> Tank:
     (modified pressure, where the hydrostatic part is taken out), and mass
     rho dx^2. Walls are x = 0, x = tank_width and y = 0; the top is open.
     """
+    note("build_tank", "initial_conditions")
     geo, phys, num = case.geometry, case.physics, case.numerics
     dx = geo.dx
     nx, ny = round(geo.column_width / dx), round(geo.column_height / dx)
@@ -562,6 +563,7 @@ class TankRun:
     def check(self, dt: float | None = None) -> None:
         """Step 13: stop on a non-finite value, a particle far outside the tank, a density far
         from rho0 or a collapsing time step, naming the step, time, particle and quantity."""
+        note("check_state", "accuracy")
         tank, nf, num, geo = self.tank, self.tank.n_fluid, self.case.numerics, self.case.geometry
         where = f"at step {self.step}, t = {self.t:.6g} s"
         for name, arr in (("position", tank.x[:nf]), ("velocity", tank.v[:nf]),

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core
+from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
 from .case import Case, CaseError
 from .errors import BlowUp
 from .kernels import support_factor
@@ -125,6 +125,7 @@ def build_plate(case: Case) -> Plate:
     (the author's choice, although they stand closer than dx); type II ones
     (:func:`_mirrors`) are mirror images of the real ones.
     """
+    note("build_plate", "initial_conditions")
     g, p = case.geometry, case.physics
     n, length = g.particles_per_side, g.plate_length
     dx = length / n

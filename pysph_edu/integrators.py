@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ._fortran import core
+from ._fortran import core, note
 
 
 @dataclass
@@ -56,6 +56,7 @@ class LeapFrog:
 
     def step(self, dt: float, evaluate: Callable[[], None], reflect: Callable[[], None]) -> None:
         s = self.s
+        note("leapfrog", "time_integration")
         if not self.started:  # the first step (a resumed run restores the half-step state)
             np.copyto(self.v_half, s.v)
             np.copyto(self.rho_half, s.rho)
@@ -93,6 +94,7 @@ class PredictorCorrector:
 
     def step(self, dt: float, evaluate: Callable[[], None], reflect: Callable[[], None]) -> None:
         s = self.s
+        note("predictor_corrector", "time_integration")
         np.copyto(self.x0, s.x)
         np.copyto(self.v0, s.v)
         np.copyto(self.rho0, s.rho)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fortran import build_info
+from ._fortran import build_info, note
 from .errors import RunFolderError
 from .paths import LOCK, inside
 
@@ -194,6 +194,7 @@ class SnapshotWriter:
 
     def write(self, t: float, x: np.ndarray, v: np.ndarray, rho: np.ndarray, p: np.ndarray,
               temperature: np.ndarray, kind: np.ndarray) -> None:
+        note("write_snapshot", "output")
         name = f"step_{self.count:05d}"
         ident = np.arange(x.shape[0], dtype=np.int64)
         if self.problem == "heat_diffusion":  # what means something for the plate

@@ -13,8 +13,7 @@ from matplotlib.figure import Figure
 
 from ._fortran import KIND_REAL, KIND_VIRTUAL_II
 from .case import fixed_routines
-from .explain import STAGE_OF_MODULE, uses
-from .explain import routines as core_routines
+from .explain import record
 from .fluid import absolute_pressure
 from .heat import HeatResult
 from .kernels import KERNEL_TITLES
@@ -405,19 +404,14 @@ def plot_flowchart(case: Any, path: str | Path | None) -> Any:
     routines = case.routines
     names = list(FLOWCHART_LABELS)
     fixed = fixed_routines(case.case.problem)  # not switches for this problem: marked
-    used = uses(case)  # the core routines this case really calls, by stage
     calls: dict[str, list[str]] = {
-        "initial_conditions": ["build_plate" if case.case.problem == "heat_diffusion"
-                               else "build_tank"],
         "momentum_equation": [] if case.case.problem == "heat_diffusion"
         else ["the sum of steps 7 and 8"],
-        "output": ["SnapshotWriter"],
     }
     if case.case.problem == "heat_diffusion" and case.numerics.boundary == "type1":
         calls["boundary_conditions"] = ["type I: fixed wall temperatures (no update)"]
-    for r in core_routines():
-        if used.get(r.name):
-            calls.setdefault(STAGE_OF_MODULE.get(r.module, ""), []).append(r.name)
+    for r in record(case):  # what the case's own run calls, stage by stage
+        calls.setdefault(r["stage"], []).append(r["routine"])
     fig, ax = subplots(figsize=(8.5, 12.0))
     ax.set_xlim(-0.3, 10.3)
     ax.set_ylim(-0.5, len(names) + 0.8)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from pysph_edu import cli, driver, load_case
@@ -34,7 +34,8 @@ VALUES = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([1e308, -1e308, 1e-310, 0.0]),
     st.integers(min_value=-2**70, max_value=2**70), st.booleans(), NAMES,
     st.lists(st.floats(allow_nan=False, allow_infinity=False, width=32), max_size=4))
-FAIR = st.sampled_from(["c", "ok_name-1.2", "Run2"])
+FAIR_NAMES = ("c", "ok_name-1.2", "Run2")
+FAIR = st.sampled_from(FAIR_NAMES)
 """Names that are fine, so that some draws run to the end and are checked there too."""
 MAYBE_NAMES = st.one_of(FAIR, FAIR, NAMES)
 MAYBE_VALUES = st.one_of(st.none(), st.none(), VALUES)
@@ -48,9 +49,6 @@ KEYS = {"heat_diffusion": ["particles_per_side", "t_top", "t_left", "dt", "t_max
                       "kernel", "integrator", "boundary", "tank_width"]}
 SMALL = {"heat_diffusion": {"particles_per_side": 8, "t_max": 0.01},
          "dam_break": {"dx": 0.0365, "t_end": 0.02}}
-SEEN: dict[str, list[int]] = {}
-"""The exit statuses the draws got, by command (the last test reads them)."""
-
 SETTINGS = settings(max_examples=50, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
@@ -94,7 +92,6 @@ def sandboxed(argv_for: Any) -> tuple[int, str, Path]:
         outside = {p for p in set(before) | set(after) if before.get(p) != after.get(p)
                    and not p.startswith("named")}
         assert code in ANSWERS, (argv, code, err.getvalue())
-        SEEN.setdefault(argv[0], []).append(code)
         assert not outside, (argv, outside)
         assert not list(root.rglob("PWNED")) and not Path("PWNED").exists()
         if code == 0 and argv[0] == "export":
@@ -105,12 +102,14 @@ def sandboxed(argv_for: Any) -> tuple[int, str, Path]:
 
 
 @SETTINGS
+@example(problem="dam_break", name="c", description="c", key=0, value=None,
+         command="run").via("a fair case runs")
 @given(problem=st.sampled_from(["heat_diffusion", "dam_break"]), name=MAYBE_NAMES,
-       description=MAYBE_NAMES, key=st.data(), value=MAYBE_VALUES,
+       description=MAYBE_NAMES, key=st.integers(0, 99), value=MAYBE_VALUES,
        command=st.sampled_from(["check", "run", "export"]))
-def test_hostile_case_files(problem: str, name: str, description: str, key: Any, value: Any,
+def test_hostile_case_files(problem: str, name: str, description: str, key: int, value: Any,
                             command: str) -> None:
-    chosen = key.draw(st.sampled_from(KEYS[problem]))
+    chosen = KEYS[problem][key % len(KEYS[problem])]
 
     def argv(root: Path, named: Path) -> list[str]:
         path = root / "case.toml"
@@ -125,14 +124,19 @@ def test_hostile_case_files(problem: str, name: str, description: str, key: Any,
         named.mkdir()
         return ["export", str(path), str(named / "x.py"), *sets]
 
-    sandboxed(argv)
+    code, err, _ = sandboxed(argv)
+    if value is None and name in FAIR_NAMES and description in FAIR_NAMES and \
+            (command != "export" or problem == "dam_break"):
+        assert code == 0, err  # a fair case is not refused: the draws reach the end too
 
 
 @SETTINGS
-@given(sweep_name=MAYBE_NAMES, labels=st.lists(MAYBE_NAMES, min_size=1, max_size=2,
-                                              unique=True), key=st.data(), value=MAYBE_VALUES)
-def test_hostile_sweep_files(sweep_name: str, labels: list[str], key: Any, value: Any) -> None:
-    chosen = key.draw(st.sampled_from(KEYS["heat_diffusion"]))
+@example(sweep_name="c", labels=["c", "Run2"], key=0, value=None).via("a fair sweep")
+@given(sweep_name=MAYBE_NAMES,
+       labels=st.lists(MAYBE_NAMES, min_size=1, max_size=2, unique=True),
+       key=st.integers(0, 99), value=MAYBE_VALUES)
+def test_hostile_sweep_files(sweep_name: str, labels: list[str], key: int, value: Any) -> None:
+    chosen = KEYS["heat_diffusion"][key % len(KEYS["heat_diffusion"])]
 
     def argv(root: Path, named: Path) -> list[str]:
         path = root / "sweep.toml"
@@ -144,7 +148,9 @@ def test_hostile_sweep_files(sweep_name: str, labels: list[str], key: Any, value
                         encoding="utf-8")
         return ["sweep", str(path), "--out", str(named / "sweep"), "--workers", "1"]
 
-    sandboxed(argv)
+    code, err, _ = sandboxed(argv)
+    if value is None and sweep_name in FAIR_NAMES and set(labels) <= set(FAIR_NAMES):
+        assert code == 0, err
 
 
 CASE = ["dam_break", "--set", "dx=0.0365", "--set", "t_end=0.05", "--no-figures"]
@@ -157,32 +163,27 @@ def _checkpoint(folder: Path) -> dict[str, Any]:
 
 
 @SETTINGS
-@given(where=st.sampled_from(["scalars", "top", "array", "none"]), key=st.data(),
+@example(where="none", key=0, value=0.0).via("an untouched checkpoint")
+@given(where=st.sampled_from(["scalars", "top", "array", "none"]), key=st.integers(0, 99),
        value=VALUES)
-def test_hostile_checkpoints(where: str, key: Any, value: Any) -> None:
+def test_hostile_checkpoints(where: str, key: int, value: Any) -> None:
     def argv(root: Path, named: Path) -> list[str]:
         arrays = _checkpoint(named)
         meta = json.loads(str(arrays["meta"]))
         if where == "scalars":
-            meta["scalars"][key.draw(st.sampled_from(sorted(meta["scalars"]) + ["case"]))] = value
+            names = [*sorted(meta["scalars"]), "case"]
+            meta["scalars"][names[key % len(names)]] = value
         elif where == "top":
-            meta[key.draw(st.sampled_from(sorted(meta) + ["x"]))] = value
-        else:
-            name = key.draw(st.sampled_from(["x", "v", "rho", "m", "v_half", "dt_prev"]))
+            names = [*sorted(meta), "x"]
+            meta[names[key % len(names)]] = value
+        elif where == "array":
+            name = ["x", "v", "rho", "m", "v_half", "dt_prev"][key % 6]
             arrays[name] = np.full_like(arrays[name], value) if isinstance(value, float) \
                 else np.array(str(value))
         arrays["meta"] = np.array(json.dumps(meta, default=repr))
         np.savez(named / "checkpoint.npz", **arrays)
         return ["run", *CASE, "--resume", str(named)]
 
-    sandboxed(argv)
-
-
-def test_the_draws_reached_runs_that_finish_and_inputs_refused() -> None:
-    if not SEEN:
-        import pytest
-
-        pytest.skip("run with the three property tests above")
-    codes = [c for command in SEEN.values() for c in command]
-    assert codes.count(0) >= 5 and codes.count(2) >= 20, SEEN
-    assert {"check", "run", "export", "sweep"} <= set(SEEN)
+    code, err, _ = sandboxed(argv)
+    if where == "none":
+        assert code == 0, err  # an untouched checkpoint resumes

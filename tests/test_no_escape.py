@@ -356,7 +356,9 @@ def test_ctrl_c_during_start_up_is_one_line() -> None:
     time.sleep(0.4)  # Python is up; numpy and matplotlib are loading
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert "Traceback" not in err and proc.returncode in (0, 130), (proc.returncode, err)
+    # 130, or killed by SIGINT itself (-2, which a shell reports as 130 too) when the signal
+    # lands while Python itself is still starting: never a traceback
+    assert "Traceback" not in err and proc.returncode in (0, 130, -2), (proc.returncode, err)
 
 
 # ---------------------------------------------------------------- 10. checkpoints are checked
