@@ -93,8 +93,6 @@ py.install_sources(
     'pysph_edu/explain.py',
     'pysph_edu/export.py',
     'pysph_edu/figures.py',
-    'pysph_edu/fluid.py',
-    'pysph_edu/heat.py',
     'pysph_edu/integrators.py',
     'pysph_edu/kernels.py',
     'pysph_edu/output.py',
@@ -112,6 +110,17 @@ py.install_sources(
 )
 # The bundled cases and the Fortran sources travel with the package, so that
 # `pysph-edu run heat_plate` works anywhere and a student can read the code.
+py.install_sources(
+  files(
+    'pysph_edu/problems/__init__.py',
+    'pysph_edu/problems/base.py',
+    'pysph_edu/problems/dam_break.py',
+    'pysph_edu/problems/heat_plate.py',
+    'pysph_edu/problems/still_tank.py',
+    'pysph_edu/problems/tank.py',
+  ),
+  subdir: 'pysph_edu/problems',
+)
 py.install_sources(files('cases/heat_plate.toml', 'cases/still_tank.toml',
                          'cases/still_tank_eos.toml', 'cases/dam_break.toml'),
                    subdir: 'pysph_edu/cases')

@@ -17,16 +17,16 @@ import pysph_edu
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/tutorial")
 
 # 1. A case is a TOML file; load the paper's plate (Section 5.1) at a small size.
-case = pysph_edu.Case.load("heat_plate", particles_per_side=20)
-print("routines switched on (Fig. 10):", ", ".join(case.routines.enabled()))
+case = pysph_edu.load_case("heat_plate", {"particles_per_side": 20})
+print("routines switched on (Fig. 10):", ", ".join(pysph_edu.case.enabled(case.routines)))
 
 # 2. Run it. The result carries the fields and the figures of summary.json.
-plain = case.run(out_dir=out / "plain", overwrite=True)  # run the tutorial again and again
+plain = pysph_edu.run(case, out_dir=out / "plain", overwrite=True)  # again and again
 print(f"paper's setting: stops at t = {plain.summary['t_end']:.3f} s, mean error "
       f"{plain.summary['mean_abs_error']:.3f} degC")
 
 # 3. Switch one routine on (CSPM, the kernel-truncation correction) and run again.
-corrected = case.with_(cspm=True).run(out_dir=out / "cspm", overwrite=True)
+corrected = pysph_edu.run(case.with_(cspm=True), out_dir=out / "cspm", overwrite=True)
 print(f"with CSPM:       stops at t = {corrected.summary['t_end']:.3f} s, mean error "
       f"{corrected.summary['mean_abs_error']:.3f} degC")
 

@@ -21,10 +21,12 @@ from typing import Any
 
 _PUBLIC = {
     "KERNEL_IDS": "_fortran", "FortranError": "_fortran",
-    "Case": "case", "CaseError": "errors", "bundled_cases": "case", "load_case": "case",
-    "run": "driver", "BlowUp": "errors", "FluidResult": "fluid", "HeatResult": "heat",
+    "Case": "case", "CaseError": "errors", "bundled_cases": "case", "load_case": "problems",
+    "run": "driver", "BlowUp": "errors", "FluidResult": "problems.tank",
+    "HeatResult": "problems.heat_plate", "Problem": "problems.base", "Run": "results",
+    "RunBase": "problems.base",
     "kernel": "kernels", "support_factor": "kernels", "plate_series": "reference",
-    "Run": "results", "load": "results", "plot": "results", "draw": "results",
+    "load": "results", "plot": "results", "draw": "results",
     "find_pairs": "search",
 }
 """Each public name and the module that defines it (``draw`` is ``results.figures``)."""
@@ -42,7 +44,7 @@ def __getattr__(name: str) -> Any:
         value = getattr(module, "figures" if name == "draw" else name)
         globals()[name] = value
         return value
-    try:  # a submodule: pysph_edu.fluid, pysph_edu.progress, ...
+    try:  # a submodule: pysph_edu.problems, pysph_edu.progress, ...
         return importlib.import_module(f".{name}", __name__)
     except ModuleNotFoundError:
         raise AttributeError(f"module 'pysph_edu' has no attribute {name!r}") from None

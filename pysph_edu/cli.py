@@ -16,24 +16,16 @@ import numpy as np
 
 from . import explain
 from ._fortran import FortranError
-from .case import (
-    CaseError,
-    acoustic_dt,
-    bundled_cases,
-    load_case,
-    parse_override,
-    schema_markdown,
-    schema_rows,
-)
+from .case import CaseError, bundled_cases, parse_override, schema_rows
 from .driver import CHECKPOINT_EVERY, run_or_stop
-from .errors import EXIT_CODES, SIGNAL_EXIT, Interrupted, LateInterrupt, RunsFailed
+from .errors import EXIT_CODES, SIGNAL_EXIT, BlowUp, Interrupted, LateInterrupt, RunsFailed
+from .explain import plot_flowchart
 from .export import SUPPORTED, export
 from .figures import make_all
-from .fluid import BlowUp, TankRun
-from .heat import build_operator, build_plate
 from .kernels import kernel_name, lattice_table
 from .output import package_version
-from .plotting import plot_compare, plot_convergence, plot_flowchart
+from .plotting import plot_convergence
+from .problems import BUNDLED, load_case, schema_markdown
 from .progress import bar_wanted, set_quiet
 from .report import draw_run_figures, print_summary, run_case
 from .results import load
@@ -44,6 +36,7 @@ from .study import (
     laplacian_study,
     mean_error_falls,
     plot_laplacian_study,
+    require_plate,
     run_many,
     write_csv,
 )
@@ -139,15 +132,18 @@ def cmd_keys(args: argparse.Namespace) -> int:
                   for key, value in keys.items()}
         print(f"== {case.name} ({case.source}, problem {case.case.problem})")
         print(f"{'key':<34} {'value':<24} {'unit':<8} {'default':<20} meaning")
-        for key, _, unit, default, _, doc in schema_rows(case.case.problem):
+        for key, _, unit, default, _, doc in schema_rows(case.problem):
             value = repr(values[key])
             mark = "" if value == default else " *"
             print(f"{key:<34} {value + mark:<24} {unit:<8} {default:<20} {doc}")
         print("(* differs from the default)")
         return 0
-    for problem, title in (("heat_diffusion", "heat_plate"),
-                           ("dam_break", "still_tank, still_tank_eos, dam_break")):
-        print(f"== {title} (problem {problem})")
+    cases_of: dict[str, list[str]] = {}
+    for name, path in bundled_cases().items():
+        cases_of.setdefault(load_case(path).case.problem, []).append(name)
+    for problem in BUNDLED.values():
+        print(f"== {', '.join(cases_of.get(problem.name, ['no bundled case']))} (problem "
+              f"{problem.name})")
         print(f"{'key':<34} {'type':<6} {'unit':<8} {'default':<20} {'allowed':<28} meaning")
         for key, ftype, unit, default, allowed, doc in schema_rows(problem):
             print(f"{key:<34} {ftype:<6} {unit:<8} {default:<20} {allowed:<28} {doc}")
@@ -227,27 +223,14 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     case = load_case(args.case, _overrides(args.set))
-    if case.case.problem == "heat_diffusion":
-        plate = build_plate(case)
-        op = build_operator(case, plate)  # refuses a dt above the stability limit
-        print(f"{case.source}: ok: {plate.n_real} real + {plate.n - plate.n_real} virtual "
-              f"particles, {op.n_pairs} pairs, dt = {case.numerics.dt:g} s <= stability limit "
-              f"{op.dt_limit:.4g} s")
-    else:
-        tank_run = TankRun(case)
-        tank_run.start()  # steps 2 to 10 at t = 0: the rates the first step is taken from
-        try:
-            tank_run.check()  # 13 on the starting state, as a run does before its first step
-        except BlowUp as err:
-            raise CaseError(f"{case.source}: the starting state fails step 13's checks: "
-                            f"{err}") from None
-        tank, cst = tank_run.tank, tank_run.cst
-        dt, _ = tank_run.time_step()
-        steps = case.numerics.t_end / dt
-        print(f"{case.source}: ok: {tank.n_fluid} fluid + {tank.n - tank.n_fluid} virtual "
-              f"particles, h = {cst.h:.4g} m, c0 = {cst.c0:.4g} m/s, B = {cst.b:.4g} Pa, "
-              f"first dt {dt:.3g} s (acoustic limit {acoustic_dt(case):.3g} s), about "
-              f"{steps:,.0f} steps")
+    run = case.problem.start(case)  # steps 1 and 2; a dt above the stability limit is refused
+    run.start()  # what the first step needs: the rates at t = 0
+    try:
+        run.check()  # 13 on the starting state, as a run does before its first step
+    except BlowUp as err:
+        raise CaseError(f"{case.source}: the starting state fails step 13's checks: "
+                        f"{err}") from None
+    print(f"{case.source}: ok: {run.about()}")
     return 0
 
 
@@ -280,11 +263,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         print(laplacian_table(rows))
         print(f"figure: {plot_laplacian_study(rows, out / 'laplacian.png')}")
         return 0
-    problem = load_case(args.case, _overrides(args.set)).case.problem
-    if problem != "heat_diffusion":
-        raise CaseError(f"study {args.kind} --case {args.case}: the studies are the heat "
-                        f"plate's (problem heat_diffusion), not {problem}'s; allowed: a "
-                        "heat-plate case such as heat_plate")
+    require_plate(load_case(args.case, _overrides(args.set)), f"study {args.kind} --case "
+                  f"{args.case}")
     try:
         sizes = [int(s) for s in args.sizes.split(",")]
     except ValueError:
@@ -387,15 +367,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
         print(f"== {base.name}, {label}")
         result = run_or_stop(case, out_dir=out / ("a" if not results else "b"),
                              overwrite=args.overwrite, progress=bar_wanted())
-        print_summary(result.summary)
+        print_summary(result.summary, result.case)
         results.append((label, result))
     if results[0][1].summary["steps"] == results[1][1].summary["steps"] and \
             _same_state(out / "a", out / "b"):
-        why = (": in the modified-pressure still tank no force acts at all (P_mod = 0, gravity "
-               "taken out with the hydrostatic part)" if base.case.problem == "still_tank"
-               and base.numerics.pressure == "modified" else "")
-        print(f"the two runs end in the same state, bit for bit{why}")
-    print(f"side by side: {plot_compare(results, out / 'compare.png')}")
+        print("the two runs end in the same state, bit for bit: the setting "
+              "changes nothing this case computes")
+    print(f"side by side: {base.problem.compare_figure(results, out / 'compare.png')}")
     return 0
 
 

@@ -1,9 +1,10 @@
 """The run driver: one loop for every problem, around the problem's own step.
 
-A problem (:class:`pysph_edu.heat.PlateRun`, :class:`pysph_edu.fluid.TankRun`)
-knows one pass of the flowchart (Fig. 8). The driver owns what every run
-shares: the run folder, checkpoint and resume, the last good state, snapshots
-(step 12), histories, stage timings, the summary and the final files.
+A case's problem (:mod:`pysph_edu.problems`) starts a run
+(:class:`pysph_edu.problems.base.Run`) that knows one pass of the flowchart
+(Fig. 8). The driver owns what every run shares: the run folder, checkpoint and
+resume, the last good state, snapshots (step 12), histories, stage timings, the
+summary and the final files.
 """
 
 from __future__ import annotations
@@ -20,10 +21,8 @@ from typing import Any
 import numpy as np
 
 from ._fortran import STAGE_ORDER, FortranError, called, recorded, recording
-from .case import MOST_STEPS, Case, CaseError
+from .case import MOST_STEPS, Case, CaseError, enabled
 from .errors import BlowUp, Interrupted, LateInterrupt, RunFolderError
-from .fluid import TankRun
-from .heat import PlateRun
 from .output import (
     SnapshotWriter,
     add_to_manifest,
@@ -38,28 +37,26 @@ from .output import (
     write_npz,
 )
 from .paths import lock_folder
+from .problems.base import Run
 from .progress import Progress, StageClock, deferred_interrupt, say
 
-Problem = PlateRun | TankRun
 
-
-def problem_for(case: Case) -> Problem:
-    """The problem object that steps ``case``: the plate or a tank."""
-    return PlateRun(case) if case.case.problem == "heat_diffusion" else TankRun(case)
+def problem_for(case: Case) -> Run:
+    """The run that steps ``case``, from its problem (steps 1 and 2 of the flowchart)."""
+    return case.problem.start(case)
 
 
 class Loop:
     """The state of one run that is not the problem's: histories, frames, snapshot times."""
 
-    def __init__(self, problem: Problem, out: Path | None) -> None:
+    def __init__(self, problem: Run, out: Path | None) -> None:
         self.problem, self.out = problem, out
         self.history: dict[str, list[float]] = {}
         self.frames: list[dict[str, Any]] = []
         self.frame_times = sorted(t for t in getattr(problem.case.output, "figure_times", ())
                                   if t <= problem.t_stop + 1e-12)
         self.output_times: list[float] = []
-        self.writer = SnapshotWriter(out / "snapshots", problem.case.output.format,
-                                     problem.case.case.problem) \
+        self.writer = SnapshotWriter(out / "snapshots", problem.case.output.format) \
             if out is not None and problem.case.routines.output else None
         self.good = {k: a.copy() for k, a in problem.carried().items()}
         self.good_step = 0
@@ -158,7 +155,7 @@ def _number(value: Any, whole: bool = False) -> bool:
     return isinstance(value, int) if whole else isinstance(value, (int, float))
 
 
-def _check_meta(path: Path, meta: Any, p: Problem) -> None:
+def _check_meta(path: Path, meta: Any, p: Run) -> None:
     """A checkpoint's scalars against the schema of this problem: the same names as
     ``p.scalars()`` with values of the same kind, a time within the run, output and frame
     times that this case can have. Anything else is refused in one line."""
@@ -212,7 +209,7 @@ def _check_meta(path: Path, meta: Any, p: Problem) -> None:
         refuse("routines must name the routines called so far, each with its stage")
 
 
-def _checked_history(path: Path, data: Any, p: Problem) -> dict[str, list[float]]:
+def _checked_history(path: Path, data: Any, p: Run) -> dict[str, list[float]]:
     """The histories of a checkpoint: this problem's names, one-dimensional, equally long."""
     history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
     names = set(p.history_row())
@@ -385,7 +382,7 @@ def _time_loop(loop: Loop, progress: bool, interrupted: Callable[[], int],
     between two steps, where an interrupted run writes it too. Returns why it stopped,
     the loop's wall time and the stages' times."""
     p, out = loop.problem, loop.out
-    bar, clock, stopped_by = Progress(p.t_stop, enabled=progress), StageClock(), p.stop_reason
+    bar, clock, stopped_by = Progress(p.t_stop, enabled=progress), StageClock(), p.stopped_by
     start = last_checkpoint = time.perf_counter()
     while not p.done():
         if interrupted():  # Ctrl-C, SIGTERM or SIGHUP: stop between two steps, consistent
@@ -457,7 +454,7 @@ def _finish(loop: Loop, stopped_by: str, loop_time: float, first_step: int,
     steps_run = p.step - first_step
     case = p.case
     return {
-        "case": case.name, "problem": case.case.problem,
+        "case": case.name, "problem": case.case.problem, "case_file": case.source,
         **p.summary(loop_time, steps_run),
         "steps": p.step, "t_end": p.t, "stopped_by": stopped_by,
         "wall_time_s": 0.0, "loop_time_s": loop_time,
@@ -465,7 +462,7 @@ def _finish(loop: Loop, stopped_by: str, loop_time: float, first_step: int,
         "stage_us_per_step": {k: 1e6 * v / max(steps_run, 1) for k, v in clock.seconds.items()},
         "resumed_at_step": first_step if resumed else None,
         "snapshots_written": len(loop.output_times), "accuracy_checks": loop.checks,
-        "routines": case.routines.enabled(),
+        "routines": enabled(case.routines),
         **figures,
         **provenance(),
         "resolved_case": case.as_dict(),

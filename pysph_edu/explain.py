@@ -18,8 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from ._fortran import STAGE_OF_MODULE, fortran_dir
-from .case import Case, acoustic_dt, bundled_cases, load_case
+from .case import Case, bundled_cases, fixed_routines
 from .driver import run
+from .plotting import save_figure, subplots
+from .problems import load_case
 
 TOGGLE_OF_ROUTINE = {
     "artificial_viscosity": "artificial_viscosity",
@@ -131,12 +133,7 @@ def record(case: Case) -> list[dict[str, str]]:
     """The routines ``case`` calls, with their stages, in the flowchart's order: the record
     (``routines_called``) of the same code path run for a few steps into a scratch folder,
     never a second table of what a case would call."""
-    n = case.numerics
-    if case.case.problem == "heat_diffusion":
-        short = case.with_(t_max=min(n.t_max, RECORD_STEPS * n.dt))
-    else:
-        step = n.fixed_dt if n.fixed_dt > 0 else acoustic_dt(case)
-        short = case.with_(t_end=min(n.t_end, RECORD_STEPS * step))
+    short = case.problem.short(case, RECORD_STEPS)
     with tempfile.TemporaryDirectory() as tmp:
         summary = run(short, out_dir=Path(tmp) / "run", checkpoint_every=0).summary
     return list(summary["routines_called"])
@@ -170,8 +167,8 @@ PAPER_EQUATIONS: dict[int, tuple[str, str]] = {
     8: ("the Tait equation of state", ""),
     9: ("mass conservation (Table 1, lost in the text)", ""),
     10: ("momentum balance (Table 1, lost in the text)",
-         "no routine of its own: the accelerations are the sum of the surface forces (Eqs. 6, "
-         "14) and the external ones (gravity, walls), added in the fluid loop"),
+         "momentum_balance: the sum of the surface forces (Eqs. 6, 14) and the external ones "
+         "(gravity, walls), each added by its routine"),
     11: ("energy conservation (Table 1, lost in the text); for the plate dT/dt = alpha lap T",
          "no routine for the whole equation: no case has flow work, dissipation or heat "
          "sources; the plate keeps its conduction term, Eq. (13)"),
@@ -194,12 +191,13 @@ def equation_text(number: int) -> str:
 
 
 PYTHON_ROUTINES = {
-    "build_plate": ("heat", "build_plate", "initial_conditions"),
-    "build_tank": ("fluid", "build_tank", "initial_conditions"),
+    "build_plate": ("problems.heat_plate", "build_plate", "initial_conditions"),
+    "build_tank": ("problems.tank", "build_tank", "initial_conditions"),
     "leapfrog": ("integrators", "LeapFrog", "time_integration"),
     "predictor_corrector": ("integrators", "PredictorCorrector", "time_integration"),
     "write_snapshot": ("output", "SnapshotWriter", "output"),
-    "check_state": ("fluid", "TankRun.check", "accuracy"),
+    "check_state": ("problems.tank", "TankRun.check", "accuracy"),
+    "momentum_balance": ("problems.tank", "momentum_balance", "momentum_equation"),
 }
 """The routines of the flowchart that are written in Python (the set-up of the particles,
 the integrators, the output): the name a run's record gives them, their module and object."""
@@ -269,7 +267,7 @@ def table_rows() -> list[tuple[str, str, str, str, str, str]]:
 
 def equation_rows() -> list[tuple[str, str, str]]:
     """(equation, what it is, the routines that implement it or why none does)."""
-    everything = routines()
+    everything = routines() + python_routines()
     rows = []
     for number, (what, why) in PAPER_EQUATIONS.items():
         names = [r.name for r in everything if f"Eq. ({number})" in r.equations]
@@ -291,3 +289,77 @@ def markdown() -> str:
               "| equation | what it is | routines, or why none |", "|---|---|---|"]
     lines += [f"| {eq} | {what} | {who} |" for eq, what, who in equation_rows()]
     return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------- the flowchart of a case
+
+FLOWCHART_LABELS = {
+    "initial_conditions": "1 Initial conditions",
+    "boundary_conditions": "2 Boundary conditions definition",
+    "neighbour_search": "3 Searching for the neighbouring particles",
+    "pressure": "4 Pressure calculus (Eq. 8)",
+    "kernel_definition": "5 Kernel definition (Eq. 3)",
+    "mass_conservation": "6 Mass conservation (Eq. 4 or 9)",
+    "surface_forces": "7 Surface forces (Eqs. 6, 14)",
+    "external_forces": "8 External forces (gravity, walls)",
+    "energy_equation": "9 Energy conservation (Eq. 13)",
+    "momentum_equation": "10 Momentum balance (Eq. 10)",
+    "time_integration": "11 Temporal integration (CFL)",
+    "output": "12 Output files",
+    "accuracy": "13 Accuracy",
+}
+
+
+def plot_flowchart(case: Any, path: str | Path | None) -> Any:
+    """The paper's Fig. 8 with the routines the case switches on highlighted, the rest greyed
+    (Figs. 10, 13 and 15), drawn from the case file alone."""
+    from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
+
+
+    routines = case.routines
+    names = list(FLOWCHART_LABELS)
+    fixed = fixed_routines(case.problem.sections)  # not switches for this problem: marked
+    calls: dict[str, list[str]] = {}
+    for r in record(case):  # what the case's own run calls, stage by stage
+        calls.setdefault(r["stage"], []).append(r["routine"])
+    fig, ax = subplots(figsize=(8.5, 12.0))
+    ax.set_xlim(-0.3, 10.3)
+    ax.set_ylim(-0.5, len(names) + 0.8)
+    ax.axis("off")
+    y_of = {}
+    for k, name in enumerate(names):
+        y = len(names) - k - 0.5
+        y_of[name] = y
+        on = bool(getattr(routines, name, False))
+        box = FancyBboxPatch((1.35, y - 0.36), 6.3, 0.72, boxstyle="round,pad=0.05",
+                             fc="#4c9f70" if on else "#e6e6e6", ec="#2f6b4a" if on else "#b0b0b0",
+                             lw=1.5)
+        ax.add_patch(box)
+        what = ", ".join(calls.get(name, [])) if on else ""
+        label = FLOWCHART_LABELS[name] + ("  [fixed]" if name in fixed else "")
+        ax.text(4.5, y + (0.13 if what else 0.0), label, ha="center",
+                va="center", fontsize=10, color="white" if on else "#9a9a9a",
+                weight="bold" if on else "normal")
+        if what:  # the routine(s) the box calls: grep for them in fortran/ or pysph_edu/
+            ax.text(4.5, y - 0.17, what, ha="center", va="center", fontsize=7,
+                    color="#eaf5ee", family="monospace")
+        if k:
+            ax.add_patch(FancyArrowPatch((4.5, y + 0.67), (4.5, y + 0.36), arrowstyle="-|>",
+                                         mutation_scale=12, color="#555555"))
+    # the loop: from accuracy back to the boundary conditions (step 13 -> step 2)
+    y13, y2 = y_of["accuracy"], y_of["boundary_conditions"]
+    ax.plot([7.75, 8.4, 8.4], [y13, y13, y2], color="#555555", lw=1.2)
+    ax.add_patch(FancyArrowPatch((8.4, y2), (7.75, y2), arrowstyle="-|>", mutation_scale=12,
+                                 color="#555555"))
+    ax.text(9.2, 0.5 * (y13 + y2), "next\niteration", ha="center", va="center", fontsize=9,
+            color="#555555")
+    cspm = bool(getattr(routines, "cspm", False))
+    ax.add_patch(FancyBboxPatch((0.0, y_of["surface_forces"] - 0.36), 1.05, 1.72,
+                                boxstyle="round,pad=0.05", fc="#d98c3f" if cspm else "#f2f2f2",
+                                ec="#9a5a1c" if cspm else "#c8c8c8", lw=1.2))
+    ax.text(0.52, y_of["surface_forces"] + 0.5, "CSPM\n(steps\n6-7)", ha="center", va="center",
+            fontsize=8, color="white" if cspm else "#a0a0a0")
+    ax.set_title(f"{case.problem.paper_figure}: the routines of {case.name} (Fig. 8, "
+                 "switched-on ones in green)",
+                 fontsize=11)
+    return save_figure(fig, path)

@@ -12,9 +12,9 @@ import math
 from pathlib import Path
 
 from .case import Case, CaseError
-from .fluid import constants
 from .kernels import support_factor
 from .output import package_version, write_text
+from .problems.tank import TankProblem, constants
 
 PYSPH_KERNELS = {"cubic_spline": "CubicSpline", "wendland_quintic": "WendlandQuintic",
                  "quintic_spline": "QuinticSpline"}
@@ -104,7 +104,7 @@ case's."""
 def check_exportable(case: Case) -> None:
     """Refuse, in one line, a case that PySPH's WCSPH scheme cannot reproduce."""
     n, src = case.numerics, case.source
-    if case.case.problem not in ("still_tank", "dam_break"):
+    if not isinstance(case.problem, TankProblem):  # PySPH's WCSPH: a tank's water
         raise CaseError(f"{src}: export --to pysph: the {case.case.problem} problem is not "
                         f"supported; supported: {SUPPORTED}")
     if n.pressure != "full":

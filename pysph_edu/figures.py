@@ -18,11 +18,12 @@ import numpy as np
 from matplotlib.patches import Circle, Rectangle
 
 from ._fortran import core
-from .case import load_case
 from .driver import run_or_stop
-from .fluid import build_tank
+from .explain import plot_flowchart
 from .kernels import KERNEL_IDS, KERNEL_TITLES, kernel, support_factor
-from .plotting import plot_convergence, plot_flowchart, save_figure, subplots
+from .plotting import plot_convergence, save_figure, subplots
+from .problems import load_case
+from .problems.tank import build_tank
 from .progress import bar_wanted, say
 from .report import print_summary, reference_line
 from .results import figures as draw_figures
@@ -259,7 +260,7 @@ def make_all(out: str | Path, quick: bool = False,
               + (f" [{changed}]" if changed else ""), flush=True)
         result = run_or_stop(case, out_dir=out / folder, overwrite=True,  # its own folder
                              progress=bar_wanted())
-        print_summary(result.summary)
+        print_summary(result.summary, result.case)
         say(f"writing the figures of {folder} to {out / folder}/ ...")
         for path in draw_figures(result, out / folder):
             caption = _run_caption(name, path.name, result.summary)
@@ -269,14 +270,14 @@ def make_all(out: str | Path, quick: bool = False,
                 caption = f"{caption} ({changed})"
             CAPTIONS[f"{folder}/{path.name}"] = caption
         if folder != name:
-            table.append((folder, *reference_line(result.summary),
+            table.append((folder, *reference_line(result.summary, result.case),
                           result.summary["wall_time_s"]))
             continue
         flow = plot_flowchart(case, out / f"flowchart_{name}.png")
-        CAPTIONS[flow.name] = (f"{'Fig. 10' if name == 'heat_plate' else 'Fig. 13' if 'tank' in name else 'Fig. 15'}"  # noqa: E501
-                               f": the routines {name} switches on (green) in the flowchart of "
-                               "Fig. 8.")
-        table.append((folder, *reference_line(result.summary), result.summary["wall_time_s"]))
+        CAPTIONS[flow.name] = (f"{case.problem.paper_figure}: the routines {name} switches on "
+                               "(green) in the flowchart of Fig. 8.")
+        table.append((folder, *reference_line(result.summary, result.case),
+                      result.summary["wall_time_s"]))
     sizes = (20, 30, 40) if quick else (50, 60, 70, 80, 90)
     jobs = convergence_jobs(load_case("heat_plate"), sizes=sizes)
     print(f"== the paper's convergence study: {len(jobs)} runs of heat_plate "

@@ -62,19 +62,19 @@ class LeapFrog:
             np.copyto(self.rho_half, s.rho)
             self.dt_prev[0] = 0.0
             self.started = True
-        evaluate()
+        evaluate()                                    # a(n), drho(n): steps 2 to 10 at x(n)
         kick = 0.5 * (self.dt_prev[0] + dt)
-        _euler(kick, s.a, self.v_half)
+        _euler(kick, s.a, self.v_half)                # v(n+1/2) = v(n-1/2) + kick a(n)
         if s.continuity:
-            _euler(kick, s.drho, self.rho_half)
-        _euler(dt, self.v_half, s.x)
+            _euler(kick, s.drho, self.rho_half)       # rho(n+1/2) = rho(n-1/2) + kick drho(n)
+        _euler(dt, self.v_half, s.x)                  # x(n+1) = x(n) + dt v(n+1/2)
         np.copyto(s.v, self.v_half)  # the walls as planes reflect the half-step velocity
         reflect()
         np.copyto(self.v_half, s.v)
-        _euler(0.5 * dt, s.a, s.v)
+        _euler(0.5 * dt, s.a, s.v)                    # v(n+1) ~ v(n+1/2) + dt/2 a(n)
         if s.continuity:
             np.copyto(s.rho, self.rho_half)
-            _euler(0.5 * dt, s.drho, s.rho)
+            _euler(0.5 * dt, s.drho, s.rho)           # rho(n+1) ~ rho(n+1/2) + dt/2 drho(n)
         self.dt_prev[0] = dt
 
 
@@ -98,20 +98,20 @@ class PredictorCorrector:
         np.copyto(self.x0, s.x)
         np.copyto(self.v0, s.v)
         np.copyto(self.rho0, s.rho)
-        _euler(0.5 * dt, s.v, s.x)
-        _euler(0.5 * dt, s.a, s.v)
+        _euler(0.5 * dt, s.v, s.x)                    # predictor: x(1/2) = x0 + dt/2 v0
+        _euler(0.5 * dt, s.a, s.v)                    #            v(1/2) = v0 + dt/2 a0
         if s.continuity:
-            _euler(0.5 * dt, s.drho, s.rho)
+            _euler(0.5 * dt, s.drho, s.rho)           #            rho(1/2) = rho0 + dt/2 drho0
         reflect()
-        evaluate()
+        evaluate()                                    # a(1/2), drho(1/2): steps 2 to 10 there
         np.copyto(s.v, self.v0)
-        _euler(0.5 * dt, s.a, s.v)
+        _euler(0.5 * dt, s.a, s.v)                    # corrector: v0 + dt/2 a(1/2) ...
         np.copyto(s.x, self.x0)
-        _euler(dt, s.v, s.x)
-        _euler(0.5 * dt, s.a, s.v)
+        _euler(dt, s.v, s.x)                          #   x1 = x0 + dt (v0 + dt/2 a(1/2))
+        _euler(0.5 * dt, s.a, s.v)                    #   v1 = v0 + dt a(1/2)
         if s.continuity:
             np.copyto(s.rho, self.rho0)
-            _euler(dt, s.drho, s.rho)
+            _euler(dt, s.drho, s.rho)                 #   rho1 = rho0 + dt drho(1/2)
         reflect()
 
 

@@ -176,10 +176,9 @@ class SnapshotWriter:
     particle ``id``; in a .vtu the fluid's arrays are named velocity, density, pressure.
     """
 
-    def __init__(self, folder: Path, fmt: str, problem: str = "dam_break") -> None:
+    def __init__(self, folder: Path, fmt: str) -> None:
         self.folder = folder
         self.fmt = fmt
-        self.problem = problem
         self.last_time: float | None = None
         self.count = 0
         self.series: list[tuple[float, str]] = []
@@ -192,15 +191,12 @@ class SnapshotWriter:
         if self.fmt in ("vtk", "both"):
             self.series = [(t, f"step_{k:05d}.vtu") for k, t in enumerate(times)]
 
-    def write(self, t: float, x: np.ndarray, v: np.ndarray, rho: np.ndarray, p: np.ndarray,
-              temperature: np.ndarray, kind: np.ndarray) -> None:
+    def write(self, t: float, x: np.ndarray, **arrays: np.ndarray) -> None:
+        """One snapshot at time ``t``: the positions and the run's fields (``Run.snapshot``:
+        what means something for its problem), each particle numbered."""
         note("write_snapshot", "output")
         name = f"step_{self.count:05d}"
-        ident = np.arange(x.shape[0], dtype=np.int64)
-        if self.problem == "heat_diffusion":  # what means something for the plate
-            fields = {"temperature": temperature, "kind": kind, "id": ident}
-        else:
-            fields = {"v": v, "rho": rho, "p": p, "kind": kind, "id": ident}
+        fields = {**arrays, "id": np.arange(x.shape[0], dtype=np.int64)}
         if self.fmt in ("npz", "both"):
             write_npz(self.folder / f"{name}.npz", t=t, x=x, **fields)
         if self.fmt in ("vtk", "both"):

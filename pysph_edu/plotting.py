@@ -1,4 +1,8 @@
-"""Figures of Section 5.1: Fig. 9, the error map and the convergence plot."""
+"""The paper's figures, drawn from a result: Figs. 9, 11, 12 and 14, the error map, the
+convergence plot, the comparisons and the dam break's animation.
+
+A library: each problem (:mod:`pysph_edu.problems`) says which of them are its figures.
+"""
 
 from __future__ import annotations
 
@@ -12,10 +16,6 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ._fortran import KIND_REAL, KIND_VIRTUAL_II
-from .case import fixed_routines
-from .explain import record
-from .fluid import absolute_pressure
-from .heat import HeatResult
 from .kernels import KERNEL_TITLES
 from .reference import load_points, ritter_front
 
@@ -49,7 +49,7 @@ def save_figure(fig: Any, path: str | Path | None) -> Any:
     return path
 
 
-def plot_fig9(result: HeatResult, path: str | Path | None) -> Any:
+def plot_fig9(result: Any, path: str | Path | None) -> Any:
     """Fig. 9: (a) initial particles and the boundary temperatures, (b) the steady field."""
     plate = result.plate
     x, kind = plate.x, plate.kind
@@ -99,7 +99,7 @@ def plot_fig9(result: HeatResult, path: str | Path | None) -> Any:
     return save_figure(fig, path)
 
 
-def plot_error_map(result: HeatResult, path: str | Path | None) -> Any:
+def plot_error_map(result: Any, path: str | Path | None) -> Any:
     """T_SPH - T_series at every real particle, with the largest error marked."""
     n = result.case.geometry.particles_per_side
     length = result.case.geometry.plate_length
@@ -192,7 +192,7 @@ def plot_fig12(result: Any, path: str | Path | None) -> Any:
     _tank_axes(ax_a, case)
     ax_a.set_title(f"(a) positions: largest displacement {s['max_displacement_dx']:.3g} dx")
     ax_a.legend(loc="upper right", fontsize=8)
-    p = absolute_pressure(case, tank)
+    p = result.pressure
     sc = ax_b.scatter(tank.x[:nf, 0], tank.x[:nf, 1], s=size * 2, c=p, cmap="viridis")
     fig.colorbar(sc, ax=ax_b, label="P (Pa)")
     _tank_axes(ax_b, case)
@@ -235,7 +235,7 @@ def plot_fig14(result: Any, path: str | Path | None, colour: str = "p") -> Any:
     if not frames:  # figure_times = []: the state the run ended with
         tank = result.tank
         frames = [{"t": result.summary["t_end"], "x": tank.x,
-                   "p": absolute_pressure(case, tank),
+                   "p": result.pressure,
                    "speed": np.linalg.norm(tank.v[:nf], axis=1)}]
     n = len(frames)
     fig, axes = subplots(1, n, figsize=(3.4 * n + 1.5, 3.6), squeeze=False, sharey=True)
@@ -339,173 +339,74 @@ def animate(result: Any, path: str | Path, fps: int = 12) -> Path | None:
     return path
 
 
-def case_plots(result: Any) -> list[Figure]:
-    """The paper's figures for one result as matplotlib figures, written nowhere."""
-    problem = result.case.case.problem
-    if problem == "heat_diffusion":
-        return [plot_fig9(result, None), plot_error_map(result, None)]
-    if problem == "still_tank":
-        return [plot_fig11(result, None), plot_fig12(result, None)]
-    return [plot_fig11(result, None), plot_fig14(result, None),
-            plot_dam_break_comparison(result, None)]
+def _compare_axes(results: Sequence[tuple[str, Any]]) -> tuple[Figure, Any]:
+    """One panel per run and one for the two together (``pysph-edu compare``)."""
+    return subplots(1, len(results) + 1, figsize=(5.2 * (len(results) + 1), 4.6))
 
 
-FIGURE_FILES = ("fig9_heat_plate.png", "error_map.png", "fig11_initial.png",
-                "fig12_still_tank.png", "fig14_dam_break.png", "front_and_height.png",
-                "dam_break.gif")
-"""Every file :func:`case_figures` may write into a run folder."""
-
-
-def case_figures(result: Any, out: str | Path) -> list[Path]:
-    """The paper's figures for one result: Fig. 9 and the error map for the plate,
-    Fig. 11 and Fig. 12 for a tank, Fig. 11, Fig. 14, the front and height plots and a
-    GIF for the dam break."""
-    out = Path(out)
-    problem = result.case.case.problem
-    if problem == "heat_diffusion":
-        return [plot_fig9(result, out / "fig9_heat_plate.png"),
-                plot_error_map(result, out / "error_map.png")]
-    written = [plot_fig11(result, out / "fig11_initial.png")]
-    if problem == "still_tank":
-        written.append(plot_fig12(result, out / "fig12_still_tank.png"))
-    else:
-        written.append(plot_fig14(result, out / "fig14_dam_break.png"))
-        written.append(plot_dam_break_comparison(result, out / "front_and_height.png"))
-        gif = animate(result, out / "dam_break.gif")
-        if gif is not None:
-            written.append(gif)
-    return written
-
-
-FLOWCHART_LABELS = {
-    "initial_conditions": "1 Initial conditions",
-    "boundary_conditions": "2 Boundary conditions definition",
-    "neighbour_search": "3 Searching for the neighbouring particles",
-    "pressure": "4 Pressure calculus (Eq. 8)",
-    "kernel_definition": "5 Kernel definition (Eq. 3)",
-    "mass_conservation": "6 Mass conservation (Eq. 4 or 9)",
-    "surface_forces": "7 Surface forces (Eqs. 6, 14)",
-    "external_forces": "8 External forces (gravity, walls)",
-    "energy_equation": "9 Energy conservation (Eq. 13)",
-    "momentum_equation": "10 Momentum balance (Eq. 10)",
-    "time_integration": "11 Temporal integration (CFL)",
-    "output": "12 Output files",
-    "accuracy": "13 Accuracy",
-}
-FIGURE_OF_PROBLEM = {"heat_diffusion": "Fig. 10", "still_tank": "Fig. 13", "dam_break": "Fig. 15"}
-
-
-def plot_flowchart(case: Any, path: str | Path | None) -> Any:
-    """The paper's Fig. 8 with the routines the case switches on highlighted, the rest greyed
-    (Figs. 10, 13 and 15), drawn from the case file alone."""
-    from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
-
-
-    routines = case.routines
-    names = list(FLOWCHART_LABELS)
-    fixed = fixed_routines(case.case.problem)  # not switches for this problem: marked
-    calls: dict[str, list[str]] = {
-        "momentum_equation": [] if case.case.problem == "heat_diffusion"
-        else ["the sum of steps 7 and 8"],
-    }
-    if case.case.problem == "heat_diffusion" and case.numerics.boundary == "type1":
-        calls["boundary_conditions"] = ["type I: fixed wall temperatures (no update)"]
-    for r in record(case):  # what the case's own run calls, stage by stage
-        calls.setdefault(r["stage"], []).append(r["routine"])
-    fig, ax = subplots(figsize=(8.5, 12.0))
-    ax.set_xlim(-0.3, 10.3)
-    ax.set_ylim(-0.5, len(names) + 0.8)
-    ax.axis("off")
-    y_of = {}
-    for k, name in enumerate(names):
-        y = len(names) - k - 0.5
-        y_of[name] = y
-        on = bool(getattr(routines, name, False))
-        box = FancyBboxPatch((1.35, y - 0.36), 6.3, 0.72, boxstyle="round,pad=0.05",
-                             fc="#4c9f70" if on else "#e6e6e6", ec="#2f6b4a" if on else "#b0b0b0",
-                             lw=1.5)
-        ax.add_patch(box)
-        what = ", ".join(calls.get(name, [])) if on else ""
-        label = FLOWCHART_LABELS[name] + ("  [fixed]" if name in fixed else "")
-        ax.text(4.5, y + (0.13 if what else 0.0), label, ha="center",
-                va="center", fontsize=10, color="white" if on else "#9a9a9a",
-                weight="bold" if on else "normal")
-        if what:  # the routine(s) the box calls: grep for them in fortran/ or pysph_edu/
-            ax.text(4.5, y - 0.17, what, ha="center", va="center", fontsize=7,
-                    color="#eaf5ee", family="monospace")
-        if k:
-            ax.add_patch(FancyArrowPatch((4.5, y + 0.67), (4.5, y + 0.36), arrowstyle="-|>",
-                                         mutation_scale=12, color="#555555"))
-    # the loop: from accuracy back to the boundary conditions (step 13 -> step 2)
-    y13, y2 = y_of["accuracy"], y_of["boundary_conditions"]
-    ax.plot([7.75, 8.4, 8.4], [y13, y13, y2], color="#555555", lw=1.2)
-    ax.add_patch(FancyArrowPatch((8.4, y2), (7.75, y2), arrowstyle="-|>", mutation_scale=12,
-                                 color="#555555"))
-    ax.text(9.2, 0.5 * (y13 + y2), "next\niteration", ha="center", va="center", fontsize=9,
-            color="#555555")
-    cspm = bool(getattr(routines, "cspm", False))
-    ax.add_patch(FancyBboxPatch((0.0, y_of["surface_forces"] - 0.36), 1.05, 1.72,
-                                boxstyle="round,pad=0.05", fc="#d98c3f" if cspm else "#f2f2f2",
-                                ec="#9a5a1c" if cspm else "#c8c8c8", lw=1.2))
-    ax.text(0.52, y_of["surface_forces"] + 0.5, "CSPM\n(steps\n6-7)", ha="center", va="center",
-            fontsize=8, color="white" if cspm else "#a0a0a0")
-    figure = FIGURE_OF_PROBLEM.get(case.case.problem, "Fig. 8")
-    ax.set_title(f"{figure}: the routines of {case.name} (Fig. 8, switched-on ones in green)",
-                 fontsize=11)
-    return save_figure(fig, path)
-
-
-def plot_compare(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
-    """Two runs of a case side by side, each with its error against the reference."""
-    problem = results[0][1].case.case.problem
-    fig, axes = subplots(1, len(results) + 1, figsize=(5.2 * (len(results) + 1), 4.6))
-    if problem == "heat_diffusion":
-        n = results[0][1].case.geometry.particles_per_side
-        lim = max(float(np.abs(r.error).max()) for _, r in results) or 1.0
-        for ax, (label, r) in zip(axes, results, strict=False):
-            im = ax.imshow(r.error.reshape(n, n), origin="lower", extent=(0, 1, 0, 1),
-                           cmap="RdBu_r", vmin=-lim, vmax=lim)
-            ax.set_title(f"{label}\nmax {r.summary['max_abs_error']:.3f}, mean "
-                         f"{r.summary['mean_abs_error']:.4f} degC", fontsize=9)
-        fig.colorbar(im, ax=axes[len(results) - 1], label="T_SPH − T_series (°C)")
-        bars = [(label, r.summary["mean_abs_error"]) for label, r in results]
-        axes[-1].bar([b[0] for b in bars], [b[1] for b in bars], color=["tab:blue", "tab:orange"])
-        axes[-1].set_ylabel("mean |T_SPH − T_series| (°C)")
-    elif problem == "still_tank":
-        for ax, (label, r) in zip(axes, results, strict=False):
-            nf = r.tank.n_fluid
-            y = r.tank.x[:nf, 1]
-            phys = r.case.physics
-            err = absolute_pressure(r.case, r.tank) - phys.rho0 * phys.gravity * (
-                r.case.geometry.column_height - y)
-            ax.plot(err / (phys.rho0 * phys.gravity * r.case.geometry.column_height), y, ".",
-                    ms=2)
-            ax.set_xlabel("(P − ρ0 g (H − y)) / ρ0 g H")
-            ax.set_ylabel("y (m)")
-            ax.set_title(f"{label}\nrms {100 * r.summary['pressure_rms_error']:.2f} %", fontsize=9)
-        for label, r in results:
-            axes[-1].semilogy(r.history["t"], np.maximum(r.history["kinetic_energy"], 1e-12),
-                              label=label)
-        axes[-1].set_xlabel("t (s)")
-        axes[-1].set_ylabel("kinetic energy (J/m)")
-        axes[-1].legend(fontsize=8)
-    else:
-        mm = load_points("martin_moyce_front")
-        for ax, (label, r) in zip(axes, results, strict=False):
-            nf = r.tank.n_fluid
-            ax.scatter(r.tank.x[:nf, 0], r.tank.x[:nf, 1], s=0.5, c=r.tank.p[:nf], cmap="viridis")
-            ax.set_aspect("equal")
-            ax.set_title(f"{label}, t = {r.summary['t_end']:.2f} s", fontsize=9)
-        for label, r in results:
-            a, g = r.case.geometry.column_width, r.case.physics.gravity
-            text = f" (mean {100 * r.summary.get('front_error_mean', float('nan')):.1f} %)"
-            axes[-1].plot(r.history["t"] * np.sqrt(2 * g / a), r.history["front"] / a,
-                          label=label + text)
-        axes[-1].plot(mm[:, 0], mm[:, 1], "ko", label="Martin & Moyce (1952)")
-        axes[-1].set_xlabel("T = t sqrt(2g/a)")
-        axes[-1].set_ylabel("Z = x_front / a")
-        axes[-1].set_xlim(0, 3.5)
-        axes[-1].legend(fontsize=7)
+def _compare_done(fig: Figure, results: Sequence[tuple[str, Any]],
+                  path: str | Path | None) -> Any:
     fig.suptitle(f"{results[0][1].case.name}: what changes", fontsize=11)
     fig.subplots_adjust(wspace=0.45)
     return save_figure(fig, path)
+
+
+def plot_compare_plate(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
+    """Two runs of a plate side by side, each with its error against the series."""
+    fig, axes = _compare_axes(results)
+    n = results[0][1].case.geometry.particles_per_side
+    lim = max(float(np.abs(r.error).max()) for _, r in results) or 1.0
+    for ax, (label, r) in zip(axes, results, strict=False):
+        im = ax.imshow(r.error.reshape(n, n), origin="lower", extent=(0, 1, 0, 1),
+                       cmap="RdBu_r", vmin=-lim, vmax=lim)
+        ax.set_title(f"{label}\nmax {r.summary['max_abs_error']:.3f}, mean "
+                     f"{r.summary['mean_abs_error']:.4f} degC", fontsize=9)
+    fig.colorbar(im, ax=axes[len(results) - 1], label="T_SPH − T_series (°C)")
+    bars = [(label, r.summary["mean_abs_error"]) for label, r in results]
+    axes[-1].bar([b[0] for b in bars], [b[1] for b in bars], color=["tab:blue", "tab:orange"])
+    axes[-1].set_ylabel("mean |T_SPH − T_series| (°C)")
+    return _compare_done(fig, results, path)
+
+
+def plot_compare_still_tank(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
+    """Two runs of a still tank side by side, each against rho0 g (H - y)."""
+    fig, axes = _compare_axes(results)
+    for ax, (label, r) in zip(axes, results, strict=False):
+        nf = r.tank.n_fluid
+        y = r.tank.x[:nf, 1]
+        phys = r.case.physics
+        err = r.pressure - phys.rho0 * phys.gravity * (r.case.geometry.column_height - y)
+        ax.plot(err / (phys.rho0 * phys.gravity * r.case.geometry.column_height), y, ".",
+                ms=2)
+        ax.set_xlabel("(P − ρ0 g (H − y)) / ρ0 g H")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{label}\nrms {100 * r.summary['pressure_rms_error']:.2f} %", fontsize=9)
+    for label, r in results:
+        axes[-1].semilogy(r.history["t"], np.maximum(r.history["kinetic_energy"], 1e-12),
+                          label=label)
+    axes[-1].set_xlabel("t (s)")
+    axes[-1].set_ylabel("kinetic energy (J/m)")
+    axes[-1].legend(fontsize=8)
+    return _compare_done(fig, results, path)
+
+
+def plot_compare_dam_break(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
+    """Two runs of a dam break side by side, their fronts against Martin & Moyce."""
+    fig, axes = _compare_axes(results)
+    mm = load_points("martin_moyce_front")
+    for ax, (label, r) in zip(axes, results, strict=False):
+        nf = r.tank.n_fluid
+        ax.scatter(r.tank.x[:nf, 0], r.tank.x[:nf, 1], s=0.5, c=r.tank.p[:nf], cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(f"{label}, t = {r.summary['t_end']:.2f} s", fontsize=9)
+    for label, r in results:
+        a, g = r.case.geometry.column_width, r.case.physics.gravity
+        text = f" (mean {100 * r.summary.get('front_error_mean', float('nan')):.1f} %)"
+        axes[-1].plot(r.history["t"] * np.sqrt(2 * g / a), r.history["front"] / a,
+                      label=label + text)
+    axes[-1].plot(mm[:, 0], mm[:, 1], "ko", label="Martin & Moyce (1952)")
+    axes[-1].set_xlabel("T = t sqrt(2g/a)")
+    axes[-1].set_ylabel("Z = x_front / a")
+    axes[-1].set_xlim(0, 3.5)
+    axes[-1].legend(fontsize=7)
+    return _compare_done(fig, results, path)

@@ -19,21 +19,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .case import case_from_dict
 from .errors import RunFolderError
-from .fluid import FluidResult, build_tank
-from .heat import HeatResult, build_plate
-from .output import VTK_NAMES, add_to_manifest, frames_from
-from .plotting import FIGURE_FILES, case_figures, case_plots
+from .output import VTK_NAMES, add_to_manifest
+from .problems import case_from_dict
 
-Result = HeatResult | FluidResult
-"""What :func:`pysph_edu.run` returns, and what a loaded run rebuilds (:attr:`Run.result`)."""
+Result = Any
+"""What :func:`pysph_edu.run` returns, and what a loaded run rebuilds (:attr:`Run.result`):
+the result of the case's problem (``HeatResult``, ``FluidResult``, a student's own)."""
+
+FIGURE_SUFFIXES = (".png", ".gif")
+"""The files a problem's figures are (the manifest lists those drawn into a run folder)."""
 
 
 def plot(result: Result | Run) -> list[Any]:
     """The paper's figures for a run as matplotlib figures (a notebook shows them); nothing
     is written and the session's backend is left as it is."""
-    return case_plots(result.result if isinstance(result, Run) else result)
+    result = result.result if isinstance(result, Run) else result
+    return result.case.problem.figures(result, None)
 
 
 def figures(result: Result | Run, out_dir: str | Path | None = None) -> list[Path]:
@@ -47,12 +49,22 @@ def figures(result: Result | Run, out_dir: str | Path | None = None) -> list[Pat
     if folder is None:
         raise ValueError("figures: give out_dir (this run was not written to a folder)")
     mine = own is not None and folder.resolve() == Path(own).resolve()
+    before = _figure_files(folder)
     try:
-        written = case_figures(result, folder)
+        written = result.case.problem.figures(result, folder)
     finally:  # interrupted or not, what was drawn is in the manifest: --overwrite removes it
         if mine:
-            add_to_manifest(folder, [folder / n for n in FIGURE_FILES if (folder / n).is_file()])
+            now = _figure_files(folder)
+            add_to_manifest(folder, sorted(p for p, t in now.items() if before.get(p) != t))
     return written
+
+
+def _figure_files(folder: Path) -> dict[Path, int]:
+    """The figure files in a folder, with the time each was last written."""
+    if not folder.is_dir():
+        return {}
+    return {p: p.stat().st_mtime_ns for p in folder.iterdir()
+            if p.suffix in FIGURE_SUFFIXES and p.is_file() and not p.is_symlink()}
 
 
 def _rebuilt(folder: Path, summary: dict[str, Any]) -> Result:
@@ -61,7 +73,8 @@ def _rebuilt(folder: Path, summary: dict[str, Any]) -> Result:
     if not isinstance(summary.get("resolved_case"), dict):
         raise RunFolderError(f"{folder / 'summary.json'}: no resolved_case table: not a run "
                              "this version can redraw")
-    case = case_from_dict(summary["resolved_case"], f"{folder / 'summary.json'}")
+    case = case_from_dict(summary["resolved_case"], f"{folder / 'summary.json'}",
+                          summary.get("case_file"))
     final = _arrays(folder / "final.npz")
     try:
         return _from_arrays(folder, summary, case, final)
@@ -87,23 +100,7 @@ def _arrays(path: Path) -> dict[str, NDArray]:
 
 def _from_arrays(folder: Path, summary: dict[str, Any], case: Any,
                  final: dict[str, NDArray]) -> Result:
-    if case.case.problem == "heat_diffusion":
-        plate = build_plate(case)
-        return HeatResult(case=case, plate=plate, temperature=final["temperature"],
-                          reference=final["reference"], summary=summary,
-                          history=final["history"], out_dir=folder)
-    tank = build_tank(case)
-    for key in ("x", "v", "rho", "p"):
-        getattr(tank, key)[...] = final[key]
-    history = {k[len("history_"):]: v for k, v in final.items() if k.startswith("history_")}
-    frames: list[dict[str, Any]] = []
-    if (folder / "frames.npz").is_file():
-        try:
-            frames = frames_from(_arrays(folder / "frames.npz"))
-        except (KeyError, ValueError, TypeError) as err:
-            raise RunFolderError(f"{folder / 'frames.npz'}: damaged ({err})") from None
-    return FluidResult(case=case, tank=tank, x0=final["x0"], summary=summary, history=history,
-                       frames=frames, out_dir=folder)
+    return case.problem.rebuild(case, summary, final, folder)
 
 
 @dataclass

@@ -17,6 +17,7 @@ from .case import Case
 from .errors import CaseError, Interrupted, RunsFailed
 from .kernels import KERNEL_IDS, support_factor
 from .plotting import save_figure, subplots
+from .problems.heat_plate import HeatPlate
 from .progress import clock, deferred_interrupt, say
 from .search import neighbour_lists, pair_list
 from .sweep import LocalEngine, run_variant
@@ -34,6 +35,14 @@ BOUNDARY_VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
 COLUMNS = ("label", "kernel", "particles_per_side", "boundary", "cspm", "steps", "t_end",
            "max_abs_error", "max_abs_error_x", "max_abs_error_y", "mean_abs_error", "rms_error",
            "wall_time_s")
+
+
+def require_plate(case: Case, what: str) -> None:
+    """The studies are the heat plate's: one line for a case of another problem."""
+    if not isinstance(case.problem, HeatPlate):
+        raise CaseError(f"{what}: the studies are the heat plate's (problem heat_diffusion), "
+                        f"not {case.case.problem}'s; allowed: a heat-plate case such as "
+                        "heat_plate")
 
 
 def _study_row(label: str, row: dict[str, Any]) -> dict[str, Any] | None:

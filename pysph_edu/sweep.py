@@ -39,13 +39,13 @@ from pathlib import Path
 from typing import Any
 
 from ._fortran import FortranError
-from .case import Case, CaseError, load_case, resolve_case_path
+from .case import Case, CaseError, resolve_case_path
 from .driver import run
-from .errors import Interrupted, RunFolderError
-from .fluid import BlowUp
+from .errors import BlowUp, Interrupted, RunFolderError
 from .output import package_version, write_json, write_text
 from .paths import inside, safe_name
 from .plotting import save_figure, subplots
+from .problems import load_case
 from .progress import clock, deferred_interrupt, say
 
 STATUS_COLUMNS = ("label", "status", "message", "wall_time_s", "folder")

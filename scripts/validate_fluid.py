@@ -23,6 +23,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -57,8 +58,8 @@ RUNS: dict[str, tuple[str, dict[str, Any]]] = {
 
 
 def one(item: tuple[str, tuple[str, dict[str, Any]], str]) -> tuple[str, dict[str, Any]]:
-    from pysph_edu.case import load_case
-    from pysph_edu.fluid import BlowUp
+    from pysph_edu import load_case
+    from pysph_edu.errors import BlowUp
     from pysph_edu.report import draw_run_figures, run_case
 
     label, (name, overrides), out = item
@@ -88,33 +89,8 @@ def front_z(summary: dict[str, Any], big_t: np.ndarray) -> np.ndarray:
     return np.interp(big_t, rows[:, 0] * T_OF_t, rows[:, 1] / A)
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/validate_fluid")
-    parser.add_argument("--workers", type=int, default=2)
-    args = parser.parse_args()
-    import pysph_edu.cli  # noqa: F401  (an editable install builds here once, not in each worker)
-
-    items = [(label, spec, args.out) for label, spec in RUNS.items()]
-    with ProcessPoolExecutor(args.workers) as pool:
-        s = dict(pool.map(one, items))
-
-    checks: list[tuple[str, bool, str]] = []
-
-    def check(name: str, ok: bool, detail: str) -> None:
-        checks.append((name, ok, detail))
-
-    blown = {label: r["blew_up"] for label, r in s.items() if "blew_up" in r}
-    for label, message in blown.items():
-        check(f"{label} runs to its end", False, message)
-    if blown:
-        for name, ok, detail in checks:
-            print(f"  [{'PASS' if ok else 'FAIL'}] {name}: {detail}")
-        print(f"\n0 passed, {len(checks)} failed")
-        return 1
-
-    # ------------------------------------------------------------------ still tanks
+def still_tanks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> None:
+    """The still tanks: the printed table and their checks."""
     t = s["still_tank"]
     check("modified-pressure tank: nobody moved in 5 s", t["max_displacement_dx"] < 1e-10,
           f"largest displacement {t['max_displacement_dx']:.2e} dx after {t['steps']} steps")
@@ -170,7 +146,37 @@ def main() -> int:
               f"{x['particles_outside']} outside; "
               f"{x['wall_bounces']} wall bounces")
 
-    # ------------------------------------------------------------------ dam break
+
+def dam_break_table(s: dict[str, Any]) -> None:
+    """The dam breaks against the experiments, one row per resolution."""
+    print("\n== dam break, front against the experiments over T in [0.5, 3] (front at the edge"
+          "\n   of the outermost particle, Z(0) = 1; instant release; 'after': after the one shift"
+          "\n   of T that fits Martin & Moyce best, printed; K&O: Koshizuka & Oka; height:"
+          "\n   residual column against Martin & Moyce's Table 6 for tau <= 3; deepest: the"
+          "\n   deepest any particle went beyond a wall plane during the run, in dx)")
+    print(f"{'run':<8} {'fluid':>7} {'M&M mean':>8} {'max':>6} {'shift T':>8} {'after':>6} "
+          f"{'max':>6} {'K&O mean':>8} {'after':>6} {'height mean':>11} {'max':>6} "
+          f"{'stuck':>5} {'deepest':>7} {'wall (s)':>8}")
+
+    def pct(run: dict[str, Any], key: str) -> str:
+        v = run.get(key)
+        return f"{100 * v:5.1f}%" if v is not None else "    - "
+
+    for k in ("a32", "a64", "a128"):
+        r = s[f"dam_break_{k}"]
+        print(f"{k:<8} {r['particles']:>7} {pct(r, 'front_error_mean'):>8} "
+              f"{pct(r, 'front_error_max'):>6} {r['front_best_shift_T']:>8.3f} "
+              f"{pct(r, 'front_error_mean_after_shift'):>6} "
+              f"{pct(r, 'front_error_max_after_shift'):>6} "
+              f"{pct(r, 'front_error_mean_koshizuka_oka'):>8} "
+              f"{pct(r, 'front_error_mean_koshizuka_oka_after_shift'):>6} "
+              f"{pct(r, 'height_error_mean'):>11} {pct(r, 'height_error_max'):>6} "
+              f"{r['particles_stuck_to_walls']:>5} {r['wall_penetration_max_dx']:>7.3f} "
+              f"{r['wall_time_s']:>8.1f}")
+
+
+def dam_breaks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> None:
+    """The dam breaks: convergence of the front, the table and their checks."""
     d = s["dam_break_a32"]
     ke = np.asarray(d["kinetic_energy_raw"])
     check("dam break a/32 survives to t = 2 s: no NaN, none through a wall, no bounce, none "
@@ -198,30 +204,7 @@ def main() -> int:
           f"\n  ratio {d2 / d1:.2f} (observed order {math.log2(d1 / d2):.2f})")
     check("dam break: the front converges (a/64-a/128 difference < half the a/32-a/64 one)",
           d2 < 0.5 * d1, f"{d2:.4f} against {d1:.4f}")
-    print("\n== dam break, front against the experiments over T in [0.5, 3] (front at the edge"
-          "\n   of the outermost particle, Z(0) = 1; instant release; 'after': after the one shift"
-          "\n   of T that fits Martin & Moyce best, printed; K&O: Koshizuka & Oka; height:"
-          "\n   residual column against Martin & Moyce's Table 6 for tau <= 3; deepest: the"
-          "\n   deepest any particle went beyond a wall plane during the run, in dx)")
-    print(f"{'run':<8} {'fluid':>7} {'M&M mean':>8} {'max':>6} {'shift T':>8} {'after':>6} "
-          f"{'max':>6} {'K&O mean':>8} {'after':>6} {'height mean':>11} {'max':>6} "
-          f"{'stuck':>5} {'deepest':>7} {'wall (s)':>8}")
-
-    def pct(run: dict[str, Any], key: str) -> str:
-        v = run.get(key)
-        return f"{100 * v:5.1f}%" if v is not None else "    - "
-
-    for k in ("a32", "a64", "a128"):
-        r = s[f"dam_break_{k}"]
-        print(f"{k:<8} {r['particles']:>7} {pct(r, 'front_error_mean'):>8} "
-              f"{pct(r, 'front_error_max'):>6} {r['front_best_shift_T']:>8.3f} "
-              f"{pct(r, 'front_error_mean_after_shift'):>6} "
-              f"{pct(r, 'front_error_max_after_shift'):>6} "
-              f"{pct(r, 'front_error_mean_koshizuka_oka'):>8} "
-              f"{pct(r, 'front_error_mean_koshizuka_oka_after_shift'):>6} "
-              f"{pct(r, 'height_error_mean'):>11} {pct(r, 'height_error_max'):>6} "
-              f"{r['particles_stuck_to_walls']:>5} {r['wall_penetration_max_dx']:>7.3f} "
-              f"{r['wall_time_s']:>8.1f}")
+    dam_break_table(s)
     f = s["dam_break_a128"]
     check("dam break a/128 against Martin & Moyce after one shift |dT| <= 0.25: mean <= 5 %, "
           "max <= 8 %", abs(f["front_best_shift_T"]) <= 0.25
@@ -251,6 +234,36 @@ def main() -> int:
               f"deepest {r['wall_penetration_max_dx']:.3f} dx; {r['particles_outside']} beyond a "
               f"plane at the end; {r['wall_bounces']} bounces, "
               f"{r['particles_stuck_to_walls']} stuck")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/validate_fluid")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    import pysph_edu.cli  # noqa: F401  (an editable install builds here once, not in each worker)
+
+    items = [(label, spec, args.out) for label, spec in RUNS.items()]
+    with ProcessPoolExecutor(args.workers) as pool:
+        s = dict(pool.map(one, items))
+
+    checks: list[tuple[str, bool, str]] = []
+
+    def check(name: str, ok: bool, detail: str) -> None:
+        checks.append((name, ok, detail))
+
+    blown = {label: r["blew_up"] for label, r in s.items() if "blew_up" in r}
+    for label, message in blown.items():
+        check(f"{label} runs to its end", False, message)
+    if blown:
+        for name, ok, detail in checks:
+            print(f"  [{'PASS' if ok else 'FAIL'}] {name}: {detail}")
+        print(f"\n0 passed, {len(checks)} failed")
+        return 1
+
+    still_tanks(s, check)
+    dam_breaks(s, check)
     print()
     for name, ok, detail in checks:
         print(f"  [{'PASS' if ok else 'FAIL'}] {name}: {detail}")

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from pysph_edu import CaseError, load_case
-from pysph_edu.case import FLOWCHART_ROUTINES, parse_override, schema_rows
-from pysph_edu.heat import build_operator, build_plate
+from pysph_edu.case import FLOWCHART_ROUTINES, enabled, parse_override, schema_rows
+from pysph_edu.problems.heat_plate import build_operator, build_plate
 
 
 def test_bundled_heat_plate_is_the_papers_setting() -> None:
@@ -24,10 +24,10 @@ def test_bundled_heat_plate_is_the_papers_setting() -> None:
     assert (case.physics.t_left, case.physics.t_right, case.physics.t_bottom,
             case.physics.t_top) == (0, 0, 0, 100)
     # Fig. 10: the routines the heat program switches on
-    assert case.routines.enabled() == ["initial_conditions", "boundary_conditions",
+    assert enabled(case.routines) == ["initial_conditions", "boundary_conditions",
                                        "neighbour_search", "kernel_definition", "energy_equation",
                                        "time_integration", "output", "accuracy"]
-    assert set(FLOWCHART_ROUTINES) <= {r[0].split(".")[1] for r in schema_rows()}
+    assert set(FLOWCHART_ROUTINES) <= {r[0].split(".")[1] for r in schema_rows(case.problem)}
 
 
 def test_overrides_bare_qualified_and_aliases() -> None:
@@ -110,7 +110,7 @@ def test_a_minimal_file_takes_the_defaults(tmp_path: Path) -> None:
 
 
 def test_docs_case_keys_is_what_the_schema_generates() -> None:
-    from pysph_edu.case import schema_markdown
+    from pysph_edu.problems import schema_markdown
 
     docs = Path(__file__).resolve().parent.parent / "docs" / "case_keys.md"
     assert docs.read_text(encoding="utf-8") == schema_markdown()

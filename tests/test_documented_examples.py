@@ -82,6 +82,7 @@ def _prepare(folder: Path, command: str) -> None:
     folder.mkdir(parents=True)
     (folder / "docs").mkdir()
     shutil.copytree(REPO / "sweeps", folder / "sweeps")  # README's commands run in the checkout
+    shutil.copytree(REPO / "examples", folder / "examples")
     shutil.copy(REPO / "cases" / "heat_plate.toml", folder / "my_case.toml")
     (folder / "my_sweep.toml").write_text('[sweep]\nname = "mine"\ncase = "heat_plate"\n'
                                           "[set]\nparticles_per_side = 8\nt_max = 0.02\n"

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import pysph_edu
-from pysph_edu import figures, plotting
+from pysph_edu import explain, figures, plotting
 
 
 @pytest.fixture
@@ -22,6 +22,7 @@ def captured(monkeypatch):
 
     monkeypatch.setattr(figures, "save_figure", keep)
     monkeypatch.setattr(plotting, "save_figure", keep)
+    monkeypatch.setattr(explain, "save_figure", keep)
     return kept
 
 
@@ -41,7 +42,7 @@ def test_fig7_keeps_its_tick_labels_apart(captured, tmp_path: Path) -> None:
 
 def test_fig14_uses_a_uniform_map_and_one_y_axis(captured, tmp_path: Path) -> None:
     case = pysph_edu.load_case("dam_break", {"dx": 0.146 / 8, "t_end": 0.5})
-    result = case.run()
+    result = pysph_edu.run(case)
     plotting.plot_fig14(result, tmp_path / "f.png")
     fig = captured[0]
     panels = [ax for ax in fig.axes if ax.get_title().startswith("t = ")]
@@ -55,19 +56,19 @@ def test_fig14_uses_a_uniform_map_and_one_y_axis(captured, tmp_path: Path) -> No
 
 def test_fig9_labels_its_isotherms_and_fig12_has_the_depth_profile(captured,
                                                                   tmp_path: Path) -> None:
-    plate = pysph_edu.load_case("heat_plate", {"particles_per_side": 20}).run()
+    plate = pysph_edu.run(pysph_edu.load_case("heat_plate", {"particles_per_side": 20}))
     plotting.plot_fig9(plate, tmp_path / "f9.png")
     field = next(ax for ax in captured[0].axes if ax.get_title().startswith("(b)"))
     texts = [t.get_text() for t in field.texts]
     assert any(t.endswith("°C") for t in texts), texts
-    tank = pysph_edu.load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.2}).run()
+    tank = pysph_edu.run(pysph_edu.load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.2}))
     plotting.plot_fig12(tank, tmp_path / "f12.png")
     profile = next(ax for ax in captured[1].axes if ax.get_title().startswith("(c) pressure"))
     assert "ρ0 g (H − y)" in [line.get_label() for line in profile.get_lines()]
 
 
 def test_the_flowchart_names_the_routines_each_box_calls(captured, tmp_path: Path) -> None:
-    plotting.plot_flowchart(pysph_edu.load_case("dam_break"), tmp_path / "f.png")
+    explain.plot_flowchart(pysph_edu.load_case("dam_break"), tmp_path / "f.png")
     texts = " ".join(t.get_text() for t in captured[0].axes[0].texts)
     for name in ("adami_wall_state", "grid_search", "continuity_rate", "density_diffusion_rate",
                  "pressure_acceleration", "add_gravity", "cfl_time_step"):
@@ -76,7 +77,7 @@ def test_the_flowchart_names_the_routines_each_box_calls(captured, tmp_path: Pat
     boxes = [p for p in captured[0].axes[0].patches if hasattr(p, "get_x")]
     cspm = next(p for p in boxes if p.get_x() < 0.5)
     assert cspm.get_x() >= captured[0].axes[0].get_xlim()[0]  # inside the axes, not clipped
-    plotting.plot_flowchart(pysph_edu.load_case("still_tank_eos"), tmp_path / "g.png")
+    explain.plot_flowchart(pysph_edu.load_case("still_tank_eos"), tmp_path / "g.png")
     texts = " ".join(t.get_text() for t in captured[1].axes[0].texts)
     assert "adami_wall_state" in texts and "lennard_jones" not in texts  # type II layers alone
 

@@ -13,7 +13,9 @@ import pytest
 
 import pysph_edu
 from pysph_edu import load_case
-from pysph_edu.case import SCHEMAS, CaseError, acoustic_dt
+from pysph_edu.case import CaseError
+from pysph_edu.problems import BUNDLED
+from pysph_edu.problems.tank import acoustic_dt
 from pysph_edu.reference import plate_series, plate_series_sides
 
 
@@ -23,7 +25,8 @@ def cli(*argv: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 
 
 def float_keys(problem: str) -> list[tuple[str, str]]:
-    return [(section, f.name) for section, cls in SCHEMAS[problem].items() for f in fields(cls)
+    return [(section, f.name) for section, cls in BUNDLED[problem].sections.items()
+            for f in fields(cls)
             if f.type in ("float", float)]
 
 
@@ -82,7 +85,7 @@ def test_any_side_temperatures_are_compared_with_the_series() -> None:
     equal = plate_series_sides(x, y, 7.0, 7.0, 7.0, 7.0)
     np.testing.assert_allclose(equal, 7.0, rtol=1e-10)  # all sides at 7: 7 everywhere
     case = load_case("heat_plate", {"particles_per_side": 20, "t_left": 10.0})
-    result = case.run()
+    result = pysph_edu.run(case)
     s = result.summary
     assert s["mean_abs_error"] < 2.0 and s["exact_stop_time"] > 0.4
     left = result.plate.x[: result.plate.n_real, 0] < 0.1
@@ -97,7 +100,7 @@ def test_a_case_name_is_a_safe_file_name() -> None:
 
 
 def test_a_blow_up_in_the_last_steps_is_caught(tmp_path: Path) -> None:
-    from pysph_edu import fluid
+    from pysph_edu.problems import tank as fluid
 
     case = load_case("dam_break", {"dx": 0.009125, "fixed_dt": 0.002, "t_end": 0.014,
                                    "allow_unstable_dt": True})

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import pysph_edu
-from pysph_edu import fluid, load_case
+from pysph_edu import load_case
 from pysph_edu._fortran import KIND_VIRTUAL_I, KIND_VIRTUAL_II
+from pysph_edu.problems import tank as fluid
 from pysph_edu.progress import STAGES
 
 

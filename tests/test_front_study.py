@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from pysph_edu.case import load_case
+from pysph_edu import load_case
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 import front_study  # noqa: E402  (a script, not part of the package)

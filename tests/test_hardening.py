@@ -89,7 +89,7 @@ def test_a_tank_with_no_pair_left_is_evaluated_not_refused_by_f2py() -> None:
     run = driver.problem_for(load_case("still_tank_eos", {"dx": 0.05}))
     run.tank.x[:, 0] = np.arange(run.tank.n) * 0.5  # in a line, 0.5 m apart: no pair
     run.tank.x[:, 1] = 1.0
-    assert pysph_edu.fluid.evaluate(run.case, run.cst, run.tank, run.dvdt, run.drhodt) == 0
+    assert pysph_edu.problems.tank.evaluate(run.case, run.cst, run.tank, run.dvdt, run.drhodt) == 0
     nf = run.tank.n_fluid
     np.testing.assert_allclose(run.dvdt[:nf, 1], -9.81)  # gravity alone: nothing else acts
 

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import pysph_edu
-from pysph_edu import heat, load_case
+from pysph_edu import load_case
+from pysph_edu.problems import heat_plate as heat
 from pysph_edu.study import convergence_jobs, mean_error_falls, run_many
 
 EXACT_STOP = math.log(8000) / (2 * math.pi**2)  # 0.455 s

@@ -31,8 +31,8 @@ def test_the_consistent_laplacian_converges_where_eq13_does_not() -> None:
 def test_jitter_moves_the_real_particles_and_the_ghosts_mirror_them() -> None:
     case = pysph_edu.load_case("heat_plate", {"boundary": "type2", "jitter": 0.2,
                                               "particles_per_side": 10})
-    plate = pysph_edu.heat.build_plate(case)
-    lattice = pysph_edu.heat.build_plate(case.with_(jitter=0.0))
+    plate = pysph_edu.problems.heat_plate.build_plate(case)
+    lattice = pysph_edu.problems.heat_plate.build_plate(case.with_(jitter=0.0))
     moved = plate.x[: plate.n_real] - lattice.x[: plate.n_real]
     assert 0 < np.abs(moved).max() <= 0.2 * plate.dx
     ghosts, real = plate.x[plate.n_real:], plate.x[plate.mirror - 1]
@@ -44,7 +44,7 @@ def test_jitter_moves_the_real_particles_and_the_ghosts_mirror_them() -> None:
                                    atol=1e-15)
         inside = ~(out_low | out_high)
         np.testing.assert_allclose(ghosts[inside, axis], real[inside, axis], atol=1e-15)
-    again = pysph_edu.heat.build_plate(case)
+    again = pysph_edu.problems.heat_plate.build_plate(case)
     np.testing.assert_array_equal(again.x, plate.x)  # seeded: the same particles every time
 
 
@@ -65,6 +65,6 @@ def test_the_plate_reports_its_hot_corners_apart() -> None:
     s = pysph_edu.run(case).summary
     assert s["corner_max_abs_error"] == pytest.approx(s["max_abs_error"], rel=0.01)
     assert s["transient_interior_max_abs_error"] < s["corner_max_abs_error"]
-    plate = pysph_edu.heat.build_plate(case)
+    plate = pysph_edu.problems.heat_plate.build_plate(case)
     near = hot_corners(case, plate.x[: plate.n_real])
     assert near.any() and np.all(plate.x[: plate.n_real][near, 1] > 0.85)  # the top corners

@@ -20,13 +20,17 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("names that become paths, files kept inside their folder, the run lock", ("paths",)),
     ("progress bars and stage clocks; files", ("progress", "output")),
     ("kernels and the neighbour search", ("kernels", "search")),
-    ("the case schema and its rules", ("case",)),
+    ("the case schema, its rules and the bundled case files", ("case",)),
     ("references and comparisons", ("reference",)),
     ("the time integrators", ("integrators",)),
-    ("the problems' physics: set-up, one step, the checks", ("heat", "fluid")),
+    ("the paper's figures, a library", ("plotting",)),
+    ("the Problem protocol", ("problems.base",)),
+    ("the problems: set-up, one step, the checks, reference, figures",
+     ("problems.heat_plate", "problems.tank")),
+    ("the problems built on the tank", ("problems.still_tank", "problems.dam_break")),
+    ("the registry: a case file's problem, load_case", ("problems.__init__",)),
     ("the run driver", ("driver",)),
-    ("explain: the equations read from the Fortran", ("explain",)),
-    ("figures of one run", ("plotting",)),
+    ("explain: the equations read from the Fortran, the flowchart of a case", ("explain",)),
     ("a saved run read back and drawn", ("results",)),
     ("sweeps: variants of a case on processes or Dask", ("sweep",)),
     ("the plate's studies, sweeps with their own tables", ("study",)),
@@ -37,43 +41,63 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("the command's light entry point", ("_launch",)),
     ("the package", ("__init__", "__main__")),
 )
-"""docs/architecture.md shows the same layers. A module imports from lower layers only."""
-
-EXCEPTIONS = {("case", "driver")}
-"""The one import that points up, inside ``Case.run``: a case runs itself (README's API)."""
+"""docs/architecture.md shows the same layers. A module imports from lower layers only, at
+module level and inside functions alike: no import points up, there is no cycle."""
 
 LAYER_OF = {module: k for k, (_, modules) in enumerate(LAYERS) for module in modules}
 
 
+def _name(path: Path) -> str:
+    """``case`` for pysph_edu/case.py, ``problems.tank`` for pysph_edu/problems/tank.py."""
+    rel = path.relative_to(PACKAGE).with_suffix("")
+    return ".".join(rel.parts)
+
+
+def _module(dotted: str) -> str:
+    """The layer's name of an imported module: ``problems`` is its ``__init__``."""
+    parts = dotted.split(".")
+    if parts[0] == "problems":
+        return "problems." + (parts[1] if len(parts) > 1 else "__init__")
+    return parts[0]
+
+
 def _imports(path: Path) -> set[str]:
     """The package modules a file imports, at module level and inside functions."""
+    inside = path.parent != PACKAGE and path.parent.parent == PACKAGE  # in a subpackage
+    package = path.parent.name if inside else ""
     found: set[str] = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package if node.level == 1 and inside else ""
+            dotted = ".".join(p for p in (base, node.module or "") if p)
             if node.module:
-                found.add(node.module.split(".")[0])
+                found.add(_module(dotted))
             else:  # from . import name: a module, or the package itself
-                found |= {a.name if a.name in LAYER_OF else "__init__" for a in node.names}
+                for a in node.names:
+                    name = _module(f"{dotted}.{a.name}" if dotted else a.name)
+                    found.add(name if name in LAYER_OF else _module(dotted or "__init__"))
         elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("pysph_edu"):
             parts = node.module.split(".")
-            found.add(parts[1] if len(parts) > 1 else "__init__")
+            found.add(_module(".".join(parts[1:])) if len(parts) > 1 else "__init__")
         elif isinstance(node, ast.Import):
-            found |= {a.name.split(".")[1] for a in node.names
+            found |= {_module(a.name.split(".", 1)[1]) for a in node.names
                       if a.name.startswith("pysph_edu.")}
     return found
 
 
+SOURCES = sorted(PACKAGE.rglob("*.py"))
+
+
 def test_every_module_has_a_layer() -> None:
-    modules = {p.stem for p in PACKAGE.glob("*.py")} | {"_core"}
+    modules = {_name(p) for p in SOURCES} | {"_core"}
     assert modules == set(LAYER_OF), modules ^ set(LAYER_OF)
 
 
-@pytest.mark.parametrize("path", sorted(PACKAGE.glob("*.py")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", SOURCES, ids=_name)
 def test_imports_point_down(path: Path) -> None:
-    here = LAYER_OF[path.stem]
-    upward = sorted(m for m in _imports(path) - {path.stem}
-                    if LAYER_OF[m] >= here and (path.stem, m) not in EXCEPTIONS)
-    assert not upward, f"{path.stem} (layer {here}) imports {upward} from its layer or above"
+    here = LAYER_OF[_name(path)]
+    upward = sorted(m for m in _imports(path) - {_name(path)} if LAYER_OF[m] >= here)
+    assert not upward, f"{_name(path)} (layer {here}) imports {upward} from its layer or above"
 
 
 def test_the_walk_sees_imports_inside_functions(tmp_path: Path) -> None:
@@ -82,9 +106,48 @@ def test_the_walk_sees_imports_inside_functions(tmp_path: Path) -> None:
     assert _imports(probe) == {"cli", "plotting"}
 
 
+def test_the_walk_sees_imports_of_the_problems() -> None:
+    assert {"problems.__init__", "problems.tank"} <= _imports(PACKAGE / "export.py") | \
+        _imports(PACKAGE / "figures.py")
+    assert {"case", "problems.base"} <= _imports(PACKAGE / "problems" / "heat_plate.py")
+
+
+def _problem_names() -> set[str]:
+    from pysph_edu.case import bundled_cases
+    from pysph_edu.problems import BUNDLED
+
+    return set(BUNDLED) | set(bundled_cases())
+
+
+def _compared_names(path: Path, names: set[str]) -> list[str]:
+    """The problem or case names a file compares a value with (==, !=, in, not in)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Compare):
+            continue
+        for operand in (node.left, *node.comparators):
+            items = operand.elts if isinstance(operand, (ast.Tuple, ast.List, ast.Set)) \
+                else [operand]
+            found += [f"line {node.lineno}: {item.value!r}" for item in items
+                      if isinstance(item, ast.Constant) and item.value in names]
+    return found
+
+
+@pytest.mark.parametrize("path", [p for p in SOURCES if p.parent == PACKAGE], ids=_name)
+def test_outside_the_problems_no_module_compares_a_problem_name(path: Path) -> None:
+    assert not _compared_names(path, _problem_names())
+
+
+def test_the_name_test_sees_a_comparison(tmp_path: Path) -> None:
+    probe = tmp_path / "probe.py"
+    probe.write_text("if case.case.problem == 'dam_break' or p not in ('still_tank',):\n    pass\n")
+    assert len(_compared_names(probe, _problem_names())) == 2
+
+
 def test_no_function_is_longer_than_80_lines() -> None:
     long = []
-    for path in sorted(PACKAGE.glob("*.py")):
+    scripts = sorted((PACKAGE.parent / "scripts").glob("*.py"))
+    for path in SOURCES + scripts:
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 length = node.end_lineno - node.lineno + 1
@@ -105,7 +168,7 @@ def test_python_tables_are_the_fortran_ones() -> None:
 
 
 def test_particle_kinds_are_stated_once() -> None:
-    for path in PACKAGE.glob("*.py"):
+    for path in SOURCES:
         if path.stem == "_fortran":
             continue
         tree = ast.parse(path.read_text(encoding="utf-8"))

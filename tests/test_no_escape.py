@@ -430,12 +430,12 @@ def test_each_signal_has_its_exit_code(tmp_path: Path, sig: int, code: int) -> N
 def test_ctrl_c_while_figures_are_drawn_says_the_run_is_complete(tmp_path: Path, monkeypatch,
                                                                  capsys) -> None:
     from pysph_edu import cli as command
-    from pysph_edu import plotting
+    from pysph_edu.problems import heat_plate
 
     def interrupted(result: Any, path: Any) -> None:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(plotting, "plot_error_map", interrupted)
+    monkeypatch.setattr(heat_plate, "plot_error_map", interrupted)
     code = command.main(["run", "heat_plate", "--set", "particles_per_side=8", "--out",
                          str(tmp_path)])
     assert code == 130

@@ -14,7 +14,7 @@ import pytest
 
 import pysph_edu
 from pysph_edu import load_case
-from pysph_edu.fluid import BlowUp
+from pysph_edu.errors import BlowUp
 
 ARGS = ["run", "dam_break", "--set", "dx=0.009125", "--set", "t_end=0.5", "--no-figures"]
 

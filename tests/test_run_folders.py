@@ -51,14 +51,14 @@ def test_a_second_run_into_the_same_folder_is_refused_then_overwritten_cleanly(
 
 def test_the_api_refuses_too_and_overwrite_keeps_other_files(tmp_path: Path) -> None:
     case = load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.1})
-    case.run(out_dir=tmp_path)
+    pysph_edu.run(case, out_dir=tmp_path)
     with pytest.raises(RunFolderError, match="not empty"):
-        case.run(out_dir=tmp_path)
+        pysph_edu.run(case, out_dir=tmp_path)
     (tmp_path / "snapshots" / "mine.txt").write_text("x")
-    case.run(out_dir=tmp_path, overwrite=True)
+    pysph_edu.run(case, out_dir=tmp_path, overwrite=True)
     assert (tmp_path / "snapshots" / "mine.txt").exists()
     with pytest.raises(RunFolderError, match="not a folder"):
-        case.run(out_dir=tmp_path / "summary.json")
+        pysph_edu.run(case, out_dir=tmp_path / "summary.json")
 
 
 def test_variants_get_their_own_default_folder(tmp_path: Path) -> None:
@@ -89,7 +89,7 @@ def test_files_follow_the_umask(tmp_path: Path, mask: int, mode: int) -> None:
 def test_the_series_ends_at_t_end_and_vtk_is_binary(tmp_path: Path) -> None:
     case = load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.12, "interval": 0.05,
                                         "format": "both"})
-    result = case.run(out_dir=tmp_path)
+    result = pysph_edu.run(case, out_dir=tmp_path)
     run = pysph_edu.load(tmp_path)
     # a snapshot at the first step on or after each interval, and one at t_end itself
     assert run.times[-1] == pytest.approx(0.12, abs=1e-12)
@@ -108,7 +108,7 @@ def test_the_series_ends_at_t_end_and_vtk_is_binary(tmp_path: Path) -> None:
     np.testing.assert_array_equal(mesh.point_data["density"].ravel(), last["rho"])
     np.testing.assert_array_equal(mesh.point_data["id"].ravel(), np.arange(last["x"].shape[0]))
     plate = load_case("heat_plate", {"particles_per_side": 10, "format": "vtk", "every": 5000})
-    plate.run(out_dir=tmp_path / "plate")
+    pysph_edu.run(plate, out_dir=tmp_path / "plate")
     mesh = meshio.read(sorted((tmp_path / "plate" / "snapshots").glob("*.vtu"))[-1])
     assert set(mesh.point_data) == {"temperature", "kind", "id"}
 

@@ -36,7 +36,7 @@ def _flags() -> list[tuple[str, str]]:
     found = []
     for name, small in SMALL.items():
         case = pysph_edu.load_case(name, small)
-        fixed = fixed_routines(case.case.problem)
+        fixed = fixed_routines(case.problem.sections)
         found += [(name, f.name) for f in dataclasses.fields(case.routines) if f.name not in fixed]
     return found
 
@@ -72,7 +72,7 @@ def test_flipping_a_switch_changes_the_run(name: str, flag: str, tmp_path: Path)
 def test_every_flag_is_a_switch_or_fixed_with_a_reason() -> None:
     for name in SMALL:
         case = pysph_edu.load_case(name, SMALL[name])
-        fixed = fixed_routines(case.case.problem)
+        fixed = fixed_routines(case.problem.sections)
         for flag, (value, why) in fixed.items():
             assert getattr(case.routines, flag) == value and len(why) > 10
             with pytest.raises(pysph_edu.CaseError, match=f"routines.{flag} = .*fixed"):
@@ -95,6 +95,7 @@ def test_compare_toggles_a_routine_and_refuses_a_fixed_one(tmp_path: Path) -> No
 
 
 def test_keys_and_the_flowchart_show_the_fixed_flags() -> None:
-    rows = {key: allowed for key, _, _, _, allowed, _ in pysph_edu.case.schema_rows("dam_break")}
+    tank = pysph_edu.problems.BUNDLED["dam_break"]
+    rows = {key: allowed for key, _, _, _, allowed, _ in pysph_edu.case.schema_rows(tank)}
     assert rows["routines.energy_equation"].startswith("fixed: the fluid cases are isothermal")
     assert not rows["routines.pressure"].startswith("fixed")

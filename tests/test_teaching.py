@@ -13,8 +13,8 @@ import pytest
 
 import pysph_edu
 from pysph_edu import figures
+from pysph_edu.explain import plot_flowchart
 from pysph_edu.kernels import KERNEL_IDS
-from pysph_edu.plotting import plot_flowchart
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -73,8 +73,8 @@ def test_flowchart_from_the_case_file(tmp_path: Path, suffix: str) -> None:
 
 def test_vtk_is_read_back_by_meshio_and_equals_the_npz(tmp_path: Path) -> None:
     meshio = pytest.importorskip("meshio")
-    case = pysph_edu.Case.load("dam_break", dx=0.0146, t_end=0.05, format="both")
-    case.run(out_dir=tmp_path)
+    case = pysph_edu.load_case("dam_break", {"dx": 0.0146, "t_end": 0.05, "format": "both"})
+    pysph_edu.run(case, out_dir=tmp_path)
     run = pysph_edu.load(tmp_path)
     assert len(run) >= 3 and (tmp_path / "snapshots" / "series.pvd").is_file()
     snap = run[2]
@@ -87,8 +87,8 @@ def test_vtk_is_read_back_by_meshio_and_equals_the_npz(tmp_path: Path) -> None:
 
 
 def test_load_round_trips_a_run(tmp_path: Path) -> None:
-    result = pysph_edu.Case.load("heat_plate", particles_per_side=12, every=500).run(
-        out_dir=tmp_path)
+    case = pysph_edu.load_case("heat_plate", {"particles_per_side": 12, "every": 500})
+    result = pysph_edu.run(case, out_dir=tmp_path)
     run = pysph_edu.load(tmp_path)
     assert run.summary["steps"] == result.summary["steps"]
     np.testing.assert_array_equal(run.final["temperature"], result.temperature)
@@ -149,8 +149,8 @@ def test_load_gives_one_set_of_names_slices_and_a_short_repr(tmp_path: Path) -> 
     import pysph_edu
 
     case = pysph_edu.load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.1, "interval": 0.05})
-    case.with_(format="npz").run(out_dir=tmp_path / "npz")
-    case.with_(format="vtk").run(out_dir=tmp_path / "vtk")
+    pysph_edu.run(case.with_(format="npz"), out_dir=tmp_path / "npz")
+    pysph_edu.run(case.with_(format="vtk"), out_dir=tmp_path / "vtk")
     a, b = pysph_edu.load(tmp_path / "npz"), pysph_edu.load(tmp_path / "vtk")
     assert len(a) == len(b) == 3
     for i in range(3):
@@ -170,7 +170,7 @@ def test_plot_returns_the_figures_for_a_notebook(tmp_path: Path) -> None:
 
     import pysph_edu
 
-    result = pysph_edu.load_case("heat_plate", {"particles_per_side": 12}).run()
+    result = pysph_edu.run(pysph_edu.load_case("heat_plate", {"particles_per_side": 12}))
     figs = pysph_edu.plot(result)
     assert len(figs) == 2 and all(isinstance(f, Figure) for f in figs)
     assert figs[0].axes[0].get_title().startswith("(a) t = 0")

@@ -1,15 +1,20 @@
-"""Sections 5.2 and 5.3: the still tank and the dam break, the loop of Figs. 13 and 15.
+"""Sections 5.2 and 5.3: what every tank shares, the loop of Figs. 13 and 15.
 
-``build_tank`` is steps 1 and 2 of the flowchart (Fig. 8), ``evaluate`` steps 2
-to 10 at one state, and :class:`TankRun` one pass of the loop: the time step,
-the integrator of :mod:`pysph_edu.integrators` (step 11), and the checks of
-step 13. :mod:`pysph_edu.driver` runs it, writes its files and resumes it.
-Every stage is one call into the Fortran facade, under the core routine's name.
+A tank's case sections (the schema of ``cases/still_tank.toml`` and
+``cases/dam_break.toml``) and their rules, ``build_tank`` (steps 1 and 2 of the
+flowchart, Fig. 8), ``evaluate`` (steps 2 to 10 at one state, the momentum
+balance of Eq. 10 in :func:`momentum_balance`) and :class:`TankRun` (one pass
+of the loop: the time step, the integrator of :mod:`pysph_edu.integrators`,
+the checks of step 13). :class:`TankProblem` is what the still tank
+(:mod:`.still_tank`) and the dam break (:mod:`.dam_break`) share; each of them
+adds its reference and its figures. Every stage is one call into the Fortran
+facade, under the core routine's name.
 """
 
 from __future__ import annotations
 
 import math
+import zipfile
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -18,14 +23,241 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
-from .case import Case, CaseError, sound_speed
-from .errors import BlowUp
-from .integrators import INTEGRATORS, FluidArrays
-from .kernels import interpolate, kernel, pair_kernels, support_factor
-from .progress import StageClock
-from .reference import dam_break_figures, hydrostatic_figures
-from .search import PairBuffer, pair_list
+from .._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
+from ..case import (
+    MOST_STEPS,
+    OUTPUT_FORMATS,
+    Case,
+    CaseError,
+    CaseInfo,
+    length,
+    non_negative,
+    positive,
+    spec,
+)
+from ..errors import BlowUp, RunFolderError
+from ..integrators import INTEGRATORS, FluidArrays
+from ..kernels import KERNEL_ALIASES, interpolate, kernel, pair_kernels, support_factor
+from ..output import frames_from
+from ..progress import StageClock
+from ..search import SEARCH_METHODS, PairBuffer, pair_list
+from .base import Report
+
+# why a [routines] flag is not a switch of a tank (case.fixed_routines)
+_STARTS = "a run starts from the particles this step sets up"
+_LOOP = "the loop is the time integration: without it nothing would be a run"
+_PAIRS = "every SPH sum runs over the pairs this step finds"
+_KERNEL = "every SPH sum weighs its pairs by the kernel"
+
+@dataclass(frozen=True)
+class FluidGeometry:
+    column_width: float = spec(0.146, "m", "width a of the water column", length,
+                                "1e-6 to 1e6")
+    column_height: float = spec(0.292, "m", "height of the water column (2a)", length,
+                                 "1e-6 to 1e6")
+    tank_width: float = spec(0.584, "m", "inner width of the tank (4a)", length,
+                              ">= column_width, up to 1e6")
+    tank_height: float = spec(0.584, "m", "height of the side walls", length,
+                               ">= column_height, up to 1e6")
+    dx: float = spec(0.146 / 32, "m", "initial particle spacing", length, "1e-6 to 1e6")
+
+
+@dataclass(frozen=True)
+class FluidPhysics:
+    rho0: float = spec(1000.0, "kg/m^3", "density at rest", positive, "> 0")
+    gravity: float = spec(9.81, "m/s^2", "magnitude of gravity, pointing down",
+                           lambda v: 0 <= v <= 1000.0, "0 to 1000")
+    viscosity: float = spec(1.0e-6, "m^2/s", "kinematic viscosity nu (Morris term)",
+                             non_negative, ">= 0")
+    sound_speed_factor: float = spec(10.0, "", "c0 = factor * sqrt(2 g column_height)",
+                                      lambda v: 1.0 <= v <= 100.0, "1 to 100")
+    gamma: float = spec(7.0, "", "exponent of the Tait equation (Eq. 8)",
+                         lambda v: 1.0 <= v <= 10.0, "1 to 10")
+
+
+@dataclass(frozen=True)
+class FluidNumerics:
+    kernel: str = spec("cubic_spline", "", "smoothing function W (Section 3)",
+                        choices=tuple(KERNEL_IDS) + tuple(KERNEL_ALIASES))
+    h_factor: float = spec(1.3, "dx", "smoothing length h in particle spacings",
+                            lambda v: 0.5 <= v <= 3.0, "0.5 to 3")
+    integrator: str = spec("leapfrog", "", "time integration (step 11)",
+                            choices=("leapfrog", "predictor_corrector"))
+    courant: float = spec(0.2, "", "Courant number of the acoustic limit",
+                           lambda v: 0.0 < v <= 1.0, "0 < C <= 1")
+    t_end: float = spec(1.0, "s", "simulated time at the end of the run", positive, "> 0")
+    boundary: str = spec("type2", "", "walls: type2 layers (Adami), type1 contour (Lennard-Jones)"
+                          " or reflection off planes", choices=("type2", "type1", "reflection"))
+    wall: str = spec("free_slip", "", "type II walls: free slip (wall particles at rest) or "
+                      "no slip (mirrored velocity)", choices=("free_slip", "no_slip"))
+    density: str = spec("continuity", "", "density by the continuity equation (Eq. 9) or by "
+                         "summation (Eq. 4)", choices=("continuity", "summation"))
+    pressure: str = spec("full", "", "full Tait pressure with gravity, or Batchelor's modified "
+                          "pressure (gravity absorbed)", choices=("full", "modified"))
+    av_alpha: float = spec(0.1, "", "alpha of Monaghan's artificial viscosity", non_negative,
+                            ">= 0")
+    av_beta: float = spec(0.0, "", "beta of Monaghan's artificial viscosity", non_negative,
+                           ">= 0")
+    contour: bool = spec(False, "", "type II walls: add type I virtual particles on the wall "
+                          "planes, every dx/2, that repel with the Lennard-Jones force (the two "
+                          "types of Fig. 6 together, as Liu & Liu 2003 use them; type1 walls "
+                          "are that line alone)")
+    lj_strength: float = spec(5.0, "g H", "D of the Lennard-Jones wall force, in g column_height",
+                               positive, "> 0")
+    lj_r0: float = spec(0.5, "dx", "cut-off r0 of the Lennard-Jones force",
+                         lambda v: 0.05 <= v <= 2.0, "0.05 to 2 (in dx)")
+    restitution: float = spec(1.0, "", "restitution e of reflections off the walls",
+                               lambda v: 0.0 <= v <= 1.0, "0 to 1")
+    wall_backstop: bool = spec(False, "", "with type1/type2 walls, reflect any particle that "
+                                "crosses a wall plane anyway (counted as wall_bounces); off in "
+                                "every bundled case, so that particles_outside can fail")
+    diffusion_delta: float = spec(0.1, "", "delta of the density diffusion term "
+                                   "(routines.density_diffusion)", lambda v: 0.0 <= v <= 1.0,
+                                   "0 to 1")
+    diffusion_form: str = spec("fourtakas", "", "density diffusion with the hydrostatic part "
+                                "taken out (Fourtakas et al. 2019) or the plain Molteni-Colagrossi "
+                                "term", choices=("fourtakas", "molteni_colagrossi"))
+    dt_floor: float = spec(1.0e-8, "s", "a time step below this stops the run", positive, "> 0")
+    fixed_dt: float = spec(0.0, "s", "a fixed time step instead of the CFL one (0: CFL)",
+                            non_negative, ">= 0 (0 means the CFL condition), at most the "
+                            "acoustic limit courant h / c0")
+    allow_unstable_dt: bool = spec(False, "", "accept a fixed_dt above the acoustic limit "
+                                    "(an experiment in instability)")
+    max_density_deviation: float = spec(0.5, "", "|rho/rho0 - 1| above this stops the run",
+                                         lambda v: 0.0 < v <= 10.0, "0 < value <= 10")
+    search: str = spec("grid", "", "neighbour search (Fig. 3), every step",
+                        choices=tuple(SEARCH_METHODS))
+
+
+@dataclass(frozen=True)
+class FluidOutput:
+    interval: float = spec(0.05, "s", "simulated time between snapshots", positive, "> 0")
+    figure_times: tuple = spec((0.0, 0.25, 0.5, 0.75, 1.0), "s",
+                                "times of the snapshots drawn in Fig. 12 / Fig. 14")
+    format: str = spec("npz", "", "snapshot files: npz, VTK XML (.vtu + .pvd) or both",
+                        choices=OUTPUT_FORMATS)
+
+
+@dataclass(frozen=True)
+class FluidRoutines:
+    """Which routines of the flowchart (Fig. 8) a fluid case switches on."""
+
+    initial_conditions: bool = spec(True, "", "step 1: positions, velocities, densities",
+                                    fixed=_STARTS)
+    boundary_conditions: bool = spec(True, "", "step 2: the walls, of any type (off: no "
+                                      "walls, the water falls out of the tank)")
+    neighbour_search: bool = spec(True, "", "step 3: pair search, every step",
+                                    fixed=_PAIRS)
+    pressure: bool = spec(True, "", "step 4: Tait equation of state (Eq. 8); off: P = 0 in "
+                           "the fluid, nothing resists compression")
+    kernel_definition: bool = spec(True, "", "step 5: kernel values per pair",
+                                    fixed=_KERNEL)
+    mass_conservation: bool = spec(True, "", "step 6: density (Eq. 4 or 9, with its "
+                                    "diffusion); off: the density, so P, never changes")
+    density_diffusion: bool = spec(False, "", "step 6: delta-SPH density diffusion in Eq. (9)")
+    surface_forces: bool = spec(True, "", "step 7: pressure gradient (Eq. 6) and the viscous "
+                                 "terms below; off: none of them")
+    artificial_viscosity: bool = spec(True, "", "step 7: Monaghan's artificial viscosity")
+    morris_viscosity: bool = spec(False, "", "step 7: laminar viscosity (Eq. 14)")
+    external_forces: bool = spec(True, "", "step 8: gravity (off: none; with the modified "
+                                  "pressure, its hydrostatic part pushes the water up)")
+    energy_equation: bool = spec(False, "", "step 9: not used (isothermal)",
+                                    fixed="the fluid cases are isothermal")
+    momentum_equation: bool = spec(True, "", "step 10: accelerations; off: dv/dt = 0, the "
+                                    "particles keep their velocities")
+    time_integration: bool = spec(True, "", "step 11: leap-frog or predictor-corrector",
+                                    fixed=_LOOP)
+    output: bool = spec(True, "", "step 12: snapshots (off: final.npz and summary.json only)")
+    accuracy: bool = spec(True, "", "step 13: checks for blow-up (NaN, dt collapse); counted "
+                           "as accuracy_checks")
+    cspm: bool = spec(False, "", "CSPM correction of density and pressure gradient")
+
+
+SECTIONS: dict[str, type] = {
+    "case": CaseInfo,
+    "geometry": FluidGeometry,
+    "physics": FluidPhysics,
+    "numerics": FluidNumerics,
+    "output": FluidOutput,
+    "routines": FluidRoutines,
+}
+"""The sections of a tank's case file."""
+
+
+def sound_speed(case: Case) -> float:
+    """c0 of Eq. (8): ten times (sound_speed_factor) the free-fall speed sqrt(2 g H) of the
+    column (Monaghan 1994), or the factor itself in m/s without gravity."""
+    p = case.physics
+    if p.gravity > 0:
+        return p.sound_speed_factor * math.sqrt(2.0 * p.gravity * case.geometry.column_height)
+    return p.sound_speed_factor
+
+
+def acoustic_dt(case: Case) -> float:
+    """The CFL step of a fluid at rest, courant h / c0: the largest stable fixed_dt."""
+    n = case.numerics
+    return n.courant * n.h_factor * case.geometry.dx / sound_speed(case)
+
+
+def check_tank(case: Case) -> None:
+    """Rules of every tank's case that involve several keys."""
+    g, n, src = case.geometry, case.numerics, case.source
+    steps = n.t_end / (n.fixed_dt if n.fixed_dt > 0 else acoustic_dt(case))
+    if not steps <= MOST_STEPS:
+        raise CaseError(f"{src}: numerics.t_end = {n.t_end!r}: about {steps:.3g} time steps; "
+                        f"allowed at most {MOST_STEPS:.0e}")
+    if any(t < 0 for t in case.output.figure_times):
+        raise CaseError(f"{src}: output.figure_times = {list(case.output.figure_times)!r}: "
+                        "allowed times >= 0")
+    if n.fixed_dt > acoustic_dt(case) * (1 + 1e-12) and not n.allow_unstable_dt:
+        raise CaseError(f"{src}: numerics.fixed_dt = {n.fixed_dt!r}: above the acoustic "
+                        f"stability limit courant h / c0 = {acoustic_dt(case):.4g} s; allowed "
+                        "at most that, or set allow_unstable_dt = true to watch it blow up")
+    if n.fixed_dt > n.t_end:
+        raise CaseError(f"{src}: numerics.fixed_dt = {n.fixed_dt!r}: allowed at most "
+                        f"numerics.t_end = {n.t_end!r}")
+    if g.column_width > g.tank_width:
+        raise CaseError(f"{src}: geometry.column_width = {g.column_width!r}: allowed at most "
+                        f"geometry.tank_width = {g.tank_width!r}")
+    if g.column_height > g.tank_height:
+        raise CaseError(f"{src}: geometry.column_height = {g.column_height!r}: allowed at most "
+                        f"geometry.tank_height = {g.tank_height!r}")
+    for key in ("column_width", "column_height"):
+        cells = getattr(g, key) / g.dx
+        if cells < 4:
+            raise CaseError(f"{src}: geometry.dx = {g.dx!r}: allowed at most {key} / 4 = "
+                            f"{getattr(g, key) / 4:.4g} m (at least 4 particles across)")
+        if abs(cells - round(cells)) > 1e-6 * cells:
+            raise CaseError(f"{src}: geometry.dx = {g.dx!r}: {key} = {getattr(g, key)!r} must be "
+                            f"a whole number of spacings (it is {cells:.4f})")
+    n_fluid = round(g.column_width / g.dx) * round(g.column_height / g.dx)
+    if n_fluid > 2_000_000:
+        raise CaseError(f"{src}: geometry.dx = {g.dx!r}: {n_fluid} fluid particles; allowed at "
+                        "most 2,000,000")
+    layers = math.ceil(support_factor(n.kernel) * n.h_factor)  # type II: what the support reaches
+    n_wall = layers * (2 * g.tank_height + g.tank_width) / g.dx + 4 * layers**2
+    if n_wall > 2_000_000:
+        raise CaseError(f"{src}: geometry.dx = {g.dx!r}: walls of {g.tank_width!r} x "
+                        f"{g.tank_height!r} m would hold about {n_wall:.3g} particles; allowed at "
+                        "most 2,000,000")
+    # Section 3 (Liu & Liu 2003): at least 21 particles in a 2D support, itself included
+    k = support_factor(n.kernel)
+
+    def in_support(h_factor: float) -> int:
+        radius2 = (k * h_factor) ** 2
+        return sum(1 for i in range(-25, 26) for j in range(-25, 26) if i * i + j * j < radius2)
+
+    if in_support(n.h_factor) < 21:
+        smallest = next(f / 100 for f in range(50, 301) if in_support(f / 100) >= 21)
+        raise CaseError(f"{src}: numerics.h_factor = {n.h_factor!r}: with the {n.kernel} kernel "
+                        f"the support holds {in_support(n.h_factor)} particles of the initial "
+                        f"lattice; the paper asks for at least 21 in 2D: allowed h_factor >= "
+                        f"{smallest:.2f}")
+    if case.routines.density_diffusion and n.density != "continuity":
+        raise CaseError(f"{src}: routines.density_diffusion = true with numerics.density = "
+                        f"{n.density!r}: the diffusion term is part of the continuity equation; "
+                        "allowed: numerics.density = 'continuity'")
+
 
 CHECK_EVERY = 10
 """Steps between two full blow-up checks of every field (the time step is checked always)."""
@@ -187,8 +419,8 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
     of pairs. Summation density (Eq. 4) replaces the fluid densities here.
     With ``clock``, the time of each stage is booked to it.
     """
-    num, phys, r = case.numerics, case.physics, case.routines
-    nf, x_t, v_t = tank.n_fluid, tank.x.T, tank.v.T
+    num, r = case.numerics, case.routines
+    nf, x_t = tank.n_fluid, tank.x.T
     clock = clock if clock is not None else StageClock()
     # 3 neighbour search (grid, every step; wall-wall pairs left out). It comes before 2:
     #   the wall particles take their state from the fluid pairs found here. With
@@ -227,6 +459,30 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
     if num.density == "continuity":
         _mass_conservation(case, cst, tank, pi, pj, w, f, drhodt)
     clock.lap("density")
+    # 7 surface forces, 8 external forces, 10 momentum equation: the sum of Eq. (10)
+    momentum_balance(case, cst, tank, (pi, pj, f), (lj_i, lj_j), v_visc_t, dvdt)
+    clock.lap("forces")
+    return int(n_sph)
+
+
+def momentum_balance(case: Case, cst: Constants, tank: Tank, pairs: tuple[NDArray, ...],
+                     wall_pairs: tuple[NDArray, NDArray], v_visc_t: NDArray,
+                     dvdt: NDArray) -> None:
+    """Step 10, the momentum balance of Eq. (10), as the sum it is:
+
+        dv_a/dt = - sum_b m_b (P_a/rho_a^2 + P_b/rho_b^2) grad W_ab     7: Eq. (6)
+                  + sum_b m_b Pi_ab grad W_ab                           7: artificial viscosity
+                  + sum_b m_b (2 nu / (rho_a rho_b)) v_ab F_ab          7: Eq. (14), laminar
+                  + g                                                   8: gravity
+                  + sum_b f_LJ(r_ab)                                    8: type I walls
+
+    each term added into ``dvdt`` by its routine, in this order; a term whose flag is off
+    adds nothing, and with routines.momentum_equation off dv/dt = 0.
+    """
+    num, phys, r = case.numerics, case.physics, case.routines
+    pi, pj, f = pairs
+    lj_i, lj_j = wall_pairs
+    nf, x_t, v_t = tank.n_fluid, tank.x.T, tank.v.T
     # 7 surface forces: pressure gradient, then the viscous terms
     dvdt[:] = 0.0
     acc = dvdt.T
@@ -257,8 +513,8 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
     #   routines.momentum_equation off the particles keep their velocities
     if not r.momentum_equation:
         dvdt[:] = 0.0
-    clock.lap("forces")
-    return int(n_sph)
+    else:
+        note("momentum_balance", "momentum_equation")
 
 
 def _mass_conservation(case: Case, cst: Constants, tank: Tank, pi: NDArray, pj: NDArray,
@@ -338,6 +594,11 @@ class FluidResult:
     history: dict[str, NDArray]
     frames: list[dict[str, Any]] = field(default_factory=list)
     out_dir: Path | None = None
+
+    @property
+    def pressure(self) -> NDArray:
+        """The fluid particles' pressure, absolute (:func:`absolute_pressure`)."""
+        return absolute_pressure(self.case, self.tank)
 
 
 def absolute_pressure(case: Case, tank: Tank) -> NDArray:
@@ -427,16 +688,6 @@ def centreline_profile(case: Case, tank: Tank) -> tuple[NDArray, NDArray]:
     return y, p
 
 
-def compare(case: Case, tank: Tank, hist: dict[str, NDArray]) -> dict[str, Any]:
-    """The figures against the case's reference: hydrostatics or the experiments."""
-    if case.case.problem == "still_tank":
-        y_line, p_line = centreline_profile(case, tank)
-        return hydrostatic_figures(case, tank.x[: tank.n_fluid, 1], absolute_pressure(case, tank),
-                                   y_line, p_line, hist, tank.dx)
-    return {**dam_break_figures(case, hist),
-            "particles_stuck_to_walls": stuck_to_walls(case, tank)}
-
-
 class TankRun:
     """One run of a tank, a step at a time, for :func:`pysph_edu.driver.run`.
 
@@ -448,9 +699,6 @@ class TankRun:
     stop_reason = "t_end"
 
     def __init__(self, case: Case) -> None:
-        if case.case.problem not in ("still_tank", "dam_break"):
-            raise CaseError(f"{case.source}: case.problem = {case.case.problem!r}: a tank run "
-                            "needs still_tank or dam_break")
         self.case, num = case, case.numerics
         self.tank = build_tank(case)                          # 1 initial, 2 boundary conditions
         self.cst = constants(case, self.tank.dx)
@@ -601,9 +849,8 @@ class TankRun:
     def history_row(self) -> dict[str, float]:
         tank, nf, dx = self.tank, self.tank.n_fluid, self.tank.dx
         xf = tank.x[:nf]
-        still = self.case.case.problem == "still_tank"
-        rms, worst = hydrostatic_errors(self.case, self.cst, tank) if still else (math.nan,
-                                                                                  math.nan)
+        rms, worst = hydrostatic_errors(self.case, self.cst, tank) \
+            if self.case.problem.hydrostatic else (math.nan, math.nan)
         near_wall = xf[:, 0] < 2.0 * dx
         return {
             "t": self.t,
@@ -631,8 +878,7 @@ class TankRun:
         self.finish()
         tank = self.tank
         return {"x": tank.x, "v": tank.v, "rho": tank.rho,
-                "p": absolute_pressure_all(self.case, tank), "temperature": np.zeros(tank.n),
-                "kind": tank.kind}
+                "p": absolute_pressure_all(self.case, tank), "kind": tank.kind}
 
     def frame(self) -> dict[str, Any]:
         """What a frame of Fig. 14 needs."""
@@ -668,9 +914,82 @@ class TankRun:
                 "x0": self.x0, **{f"history_{k}": v for k, v in history.items()}}
 
     def compare(self, history: dict[str, NDArray]) -> tuple[dict[str, Any], dict[str, NDArray]]:
-        return compare(self.case, self.tank, history), {}
+        return self.case.problem.reference(self.case, self.tank, history), {}
+
+    def about(self) -> str:
+        tank, cst = self.tank, self.cst
+        dt, _ = self.time_step()
+        return (f"{tank.n_fluid} fluid + {tank.n - tank.n_fluid} virtual particles, h = "
+                f"{cst.h:.4g} m, c0 = {cst.c0:.4g} m/s, B = {cst.b:.4g} Pa, first dt {dt:.3g} s "
+                f"(acoustic limit {acoustic_dt(self.case):.3g} s), about "
+                f"{self.case.numerics.t_end / dt:,.0f} steps")
 
     def result(self, summary: dict[str, Any], history: dict[str, NDArray],
                frames: list[dict[str, Any]], out: Path | None) -> FluidResult:
         return FluidResult(case=self.case, tank=self.tank, x0=self.x0, summary=summary,
                            history=history, frames=frames, out_dir=out)
+
+
+class TankProblem:
+    """What every tank shares: the schema, its rules, the run and the rebuilt result. A
+    tank problem adds its name, its reference (:meth:`reference`), its figures and its
+    report (:mod:`.still_tank`, :mod:`.dam_break`)."""
+
+    name = "tank"
+    paper_figure = "Fig. 8"
+    sections = SECTIONS
+    hydrostatic = False
+    """Whether the histories follow the pressure's distance from rho0 g (H - y)."""
+
+    def check(self, case: Case) -> None:
+        check_tank(case)
+
+    def short(self, case: Case, steps: int) -> Case:
+        n = case.numerics
+        step = n.fixed_dt if n.fixed_dt > 0 else acoustic_dt(case)
+        return case.with_(t_end=min(n.t_end, steps * step))
+
+    def start(self, case: Case) -> TankRun:
+        return TankRun(case)
+
+    def rebuild(self, case: Case, summary: dict[str, Any], arrays: dict[str, NDArray],
+                folder: Path) -> FluidResult:
+        tank = build_tank(case)
+        for key in ("x", "v", "rho", "p"):
+            getattr(tank, key)[...] = arrays[key]
+        history = {k[len("history_"):]: v for k, v in arrays.items() if k.startswith("history_")}
+        frames: list[dict[str, Any]] = []
+        if (folder / "frames.npz").is_file():
+            try:
+                with np.load(folder / "frames.npz", allow_pickle=False) as data:
+                    frames = frames_from({k: data[k] for k in data.files})
+            except (KeyError, ValueError, TypeError, OSError, EOFError,
+                    zipfile.BadZipFile) as err:
+                raise RunFolderError(f"{folder / 'frames.npz'}: damaged ({err})") from None
+        return FluidResult(case=case, tank=tank, x0=arrays["x0"], summary=summary,
+                           history=history, frames=frames, out_dir=folder)
+
+    def reference(self, case: Case, tank: Tank, history: dict[str, NDArray]) -> dict[str, Any]:
+        """The figures against the problem's reference, for ``summary.json``."""
+        return {}
+
+    def report_lines(self, summary: dict[str, Any]) -> list[str]:
+        """The first lines of every tank's report: the set-up and what left the tank."""
+        s = summary
+        return [
+            f"case {s['case']}: {s['particles']} fluid + {s['virtual_particles']} virtual "
+            f"particles (dx = {s['dx']:.4g} m), kernel {s['kernel']}, walls {s['boundary']}, "
+            f"{s['density']} density, {s['pressure']} pressure, {s['integrator']}",
+            f"  t = {s['t_end']:.4f} s after {s['steps']} steps ({s['stopped_by']}); "
+            f"{s['particles_outside']} particles outside the tank, {s['wall_bounces']} wall "
+            f"bounces (deepest beyond a wall plane during the run: "
+            f"{s['wall_penetration_max_dx']:.3f} dx)"]
+
+    def speed_line(self, summary: dict[str, Any]) -> str:
+        s = summary
+        return (f"  wall time {s['wall_time_s']:.2f} s ({s['particle_steps_per_s'] / 1e6:.2f} M "
+                f"particle-steps/s, {s['ns_per_pair']:.0f} ns per pair and step)")
+
+    def report(self, summary: dict[str, Any]) -> Report:
+        return Report("", "", [*self.report_lines(summary), self.speed_line(summary)])
+

@@ -1,15 +1,19 @@
 """Section 5.1: heat diffusion in a flat plate, the orchestrator of Fig. 10.
 
-``build_plate`` is steps 1 and 2 of the flowchart (Fig. 8), ``build_operator``
-steps 3 and 5 (once: the particles do not move), and :class:`PlateRun` one pass
-of the loop. :mod:`pysph_edu.driver` runs it, writes its files and resumes it.
-Each stage is one call into the Fortran facade, under the core routine's name;
-stages that the heat problem does not use are named and skipped, not emulated.
+The problem ``heat_diffusion``, whole: its case sections (the schema of
+``cases/heat_plate.toml``) and their rules, ``build_plate`` (steps 1 and 2 of
+the flowchart, Fig. 8), ``build_operator`` (steps 3 and 5, once: the particles
+do not move), :class:`PlateRun` (one pass of the loop), the comparison with the
+series solution and the problem's figures. :mod:`pysph_edu.driver` runs it,
+writes its files and resumes it. Each stage is one call into the Fortran
+facade, under the core routine's name; stages that the heat problem does not
+use are named and skipped, not emulated.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,13 +21,162 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
-from .case import Case, CaseError
-from .errors import BlowUp
-from .kernels import support_factor
-from .progress import StageClock
-from .reference import compare_with_series, compare_with_transient, slowest_mode_stop_time
-from .search import NeighbourLists, neighbour_lists, pair_list
+from .._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
+from ..case import (
+    MOST_STEPS,
+    OUTPUT_FORMATS,
+    TEMPERATURE_RANGE,
+    Case,
+    CaseInfo,
+    length,
+    positive,
+    spec,
+    temperature,
+)
+from ..errors import BlowUp, CaseError
+from ..kernels import KERNEL_ALIASES, support_factor
+from ..plotting import plot_compare_plate, plot_error_map, plot_fig9
+from ..progress import StageClock
+from ..reference import compare_with_series, compare_with_transient, slowest_mode_stop_time
+from ..search import SEARCH_METHODS, NeighbourLists, neighbour_lists, pair_list
+from .base import Report
+
+# why a [routines] flag is not a switch of the plate (case.fixed_routines)
+_STARTS = "a run starts from the particles this step sets up"
+_LOOP = "the loop is the time integration: without it nothing would be a run"
+_PAIRS = "every SPH sum runs over the pairs this step finds"
+_NO_FLOW = "the plate has no flow (Section 5.1)"
+
+@dataclass(frozen=True)
+class Geometry:
+    plate_length: float = spec(1.0, "m", "side L of the square plate", length, "1e-6 to 1e6")
+    particles_per_side: int = spec(50, "", "real particles along each side (np_side)",
+                                    lambda v: 4 <= v <= 1000, "4 to 1000")
+
+
+@dataclass(frozen=True)
+class Physics:
+    diffusivity: float = spec(1.0, "m^2/s", "thermal diffusivity alpha",
+                               lambda v: 1e-12 <= v <= 1e6, "1e-12 to 1e6")
+    initial_temperature: float = spec(0.0, "degC", "T0 of every real particle at t = 0",
+        temperature, TEMPERATURE_RANGE)
+    t_left: float = spec(0.0, "degC", "temperature of the left side",
+        temperature, TEMPERATURE_RANGE)
+    t_right: float = spec(0.0, "degC", "temperature of the right side",
+        temperature, TEMPERATURE_RANGE)
+    t_bottom: float = spec(0.0, "degC", "temperature of the bottom side",
+        temperature, TEMPERATURE_RANGE)
+    t_top: float = spec(100.0, "degC", "temperature of the top side",
+        temperature, TEMPERATURE_RANGE)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    kernel: str = spec("cubic_spline", "", "smoothing function W (Section 3)",
+                        choices=tuple(KERNEL_IDS) + tuple(KERNEL_ALIASES))
+    support_radius: float = spec(2.5, "dx", "radius kh of the influence domain",
+                                  lambda v: 1.0 <= v <= 10.0, "1 to 10 (in particle spacings)")
+    dt: float = spec(1.0e-5, "s", "time step", positive,
+                      "> 0 and at most the explicit stability limit")
+    t_max: float = spec(2.0, "s", "simulated time at which the run stops in any case",
+                         positive, "> 0")
+    steady_tolerance: float = spec(1.0e-6, "degC", "eps: stop when max |dT| per step <= eps",
+                                    positive, "> 0")
+    boundary: str = spec("type1", "", "virtual particles: type1 on the contour, type2 mirrored",
+                          choices=("type1", "type2"))
+    virtual_spacing: float = spec(0.5, "dx", "spacing of type I virtual particles",
+                                   lambda v: 0.05 <= v <= 1.0, "0.05 to 1 (in particle spacings)")
+    search: str = spec("direct", "", "neighbour search (Fig. 3)", choices=tuple(SEARCH_METHODS))
+    series_terms: int = spec(500, "", "odd terms of the reference series (the author used 45)",
+                              lambda v: 1 <= v <= 100000, "1 to 100000")
+    laplacian: str = spec("brookshaw", "", "the Laplacian: Eq. (13) (brookshaw), its CSPM "
+                           "correction (cspm, as routines.cspm) or the second-order consistent "
+                           "one (consistent)", choices=("brookshaw", "cspm", "consistent"))
+    jitter: float = spec(0.0, "dx", "real particles moved at random by up to this much in x and "
+                          "y (beyond the paper's lattice)", lambda v: 0.0 <= v <= 0.3, "0 to 0.3")
+    jitter_seed: int = spec(20161106, "", "seed of the jitter", lambda v: v >= 0, ">= 0")
+
+
+
+@dataclass(frozen=True)
+class Output:
+    every: int = spec(2000, "steps", "write a snapshot every this many steps",
+                       positive, ">= 1")
+    format: str = spec("npz", "", "snapshot files: npz, VTK XML (.vtu + .pvd) or both",
+                        choices=OUTPUT_FORMATS)
+
+
+@dataclass(frozen=True)
+class Routines:
+    """Which routines of the flowchart (Fig. 8) the case switches on, plus CSPM."""
+
+    initial_conditions: bool = spec(True, "", "step 1: positions, temperatures",
+                        fixed=_STARTS)
+    boundary_conditions: bool = spec(True, "", "step 2: the virtual particles; off: none, the "
+                                      "edges are cut supports and no heat crosses them")
+    neighbour_search: bool = spec(True, "", "step 3: pair search",
+                        fixed=_PAIRS)
+    pressure: bool = spec(False, "", "step 4: equation of state",
+                        fixed=_NO_FLOW)
+    kernel_definition: bool = spec(True, "", "step 5: kernel values",
+                        fixed="the Laplacian's weights are the kernel's derivative")
+    mass_conservation: bool = spec(False, "", "step 6: density",
+                        fixed=_NO_FLOW)
+    surface_forces: bool = spec(False, "", "step 7: pressure and viscous forces",
+                        fixed=_NO_FLOW)
+    external_forces: bool = spec(False, "", "step 8: gravity, wall forces",
+                        fixed=_NO_FLOW)
+    energy_equation: bool = spec(True, "", "step 9: dT/dt = alpha lap T (Eqs. 11, 13); off: "
+                                  "dT/dt = 0, the first step is steady")
+    momentum_equation: bool = spec(False, "", "step 10: accelerations",
+                        fixed=_NO_FLOW)
+    time_integration: bool = spec(True, "", "step 11: explicit Euler",
+                        fixed=_LOOP)
+    output: bool = spec(True, "", "step 12: snapshots (off: final.npz and summary.json only)")
+    accuracy: bool = spec(True, "", "step 13: steady-state test (off: the run goes to t_max)")
+    cspm: bool = spec(False, "", "CSPM correction of the Laplacian near the contour")
+
+
+SECTIONS: dict[str, type] = {
+    "case": CaseInfo,
+    "geometry": Geometry,
+    "physics": Physics,
+    "numerics": Numerics,
+    "output": Output,
+    "routines": Routines,
+}
+"""The sections of a plate's case file."""
+
+DIRECT_SEARCH_MOST = 200
+"""Particles per side up to which the plate may use the direct search (8e8 pair tests)."""
+
+
+def check_case(case: Case) -> None:
+    """The plate's rules that involve several keys."""
+    sr = case.numerics.support_radius  # Section 3: at least 21 particles in a 2D support
+    inside = sum(1 for i in range(-11, 12) for j in range(-11, 12) if i * i + j * j < sr * sr)
+    if inside < 21:
+        raise CaseError(f"{case.source}: numerics.support_radius = {sr!r}: the support holds "
+                        f"{inside} particles of the lattice; the paper asks for at least 21 in 2D "
+                        "(Liu & Liu 2003): allowed support_radius >= 2.24 (in dx)")
+    if case.routines.cspm and case.numerics.laplacian == "consistent":
+        raise CaseError(f"{case.source}: routines.cspm = true with numerics.laplacian = "
+                        "'consistent': the consistent Laplacian needs no correction; allowed: "
+                        "one of them")
+    n = case.geometry.particles_per_side
+    if case.numerics.search == "direct" and n > DIRECT_SEARCH_MOST:
+        raise CaseError(f"{case.source}: numerics.search = 'direct' with {n} particles per side: "
+                        f"the direct search tests every pair ({n**4 / 2:.2g} of them); allowed up "
+                        f"to {DIRECT_SEARCH_MOST} per side, or search = 'grid'")
+    if case.numerics.t_max / case.numerics.dt > MOST_STEPS:
+        raise CaseError(f"{case.source}: numerics.t_max = {case.numerics.t_max!r}: "
+                        f"{case.numerics.t_max / case.numerics.dt:.3g} steps of dt = "
+                        f"{case.numerics.dt!r} s; allowed at most {MOST_STEPS:.0e} steps")
+    if case.numerics.dt > case.numerics.t_max:
+        raise CaseError(f"{case.source}: numerics.dt = {case.numerics.dt!r}: allowed at most "
+                        f"numerics.t_max = {case.numerics.t_max!r}")
+
+
 
 PAPER_STOP_TIME = 0.431
 """Steady state of Fig. 9 (b), 50 x 50 particles, cubic spline (Section 5.1)."""
@@ -249,9 +402,6 @@ class PlateRun:
     stop_reason = "t_max"
 
     def __init__(self, case: Case) -> None:
-        if case.case.problem != "heat_diffusion":
-            raise CaseError(f"{case.source}: case.problem = {case.case.problem!r}: a plate run "
-                            "needs heat_diffusion")
         self.case, num = case, case.numerics
         self.plate = build_plate(case)              # 1 initial conditions, 2 boundary conditions
         self.op = build_operator(case, self.plate)  # 3 neighbour search, 5 kernel definition (once)
@@ -341,7 +491,7 @@ class PlateRun:
         p = self.case.physics
         return p.t_left == p.t_right == p.t_bottom == p.t_top == p.initial_temperature
 
-    def check(self, dt: float | None = None) -> None:
+    def check(self) -> None:
         """Step 13's blow-up test is the change's, in ``advance``."""
 
     def finish(self) -> None:
@@ -364,9 +514,17 @@ class PlateRun:
         return self.step % self.case.output.every == 0
 
     def snapshot(self) -> dict[str, NDArray]:
-        plate = self.plate
-        return {"x": plate.x, "v": np.zeros_like(plate.x), "rho": np.ones(plate.n),
-                "p": np.zeros(plate.n), "temperature": self.temperature, "kind": plate.kind}
+        """What means something for the plate: positions, temperatures, kinds."""
+        return {"x": self.plate.x, "temperature": self.temperature, "kind": self.plate.kind}
+
+    def frame(self) -> dict[str, Any]:
+        return {"t": self.t}
+
+    def about(self) -> str:
+        plate, op = self.plate, self.op
+        return (f"{plate.n_real} real + {plate.n - plate.n_real} virtual particles, "
+                f"{op.n_pairs} pairs, dt = {self.case.numerics.dt:g} s <= stability limit "
+                f"{op.dt_limit:.4g} s")
 
     def summary(self, loop_time: float, steps_run: int) -> dict[str, Any]:
         num, phys, plate, op = self.case.numerics, self.case.physics, self.plate, self.op
@@ -407,3 +565,59 @@ class PlateRun:
         hist = np.column_stack([history.get("t", []), history.get("change", [])]).reshape(-1, 2)
         return HeatResult(case=self.case, plate=self.plate, temperature=self.temperature,
                           reference=self.reference, summary=summary, history=hist, out_dir=out)
+
+
+class HeatPlate:
+    """Section 5.1: a square plate, its top side hot, the others cold, to steady state;
+    against the series solution (Eq. 15). Fig. 10 is its flowchart."""
+
+    name = "heat_diffusion"
+    paper_figure = "Fig. 10"
+    sections = SECTIONS
+
+    def check(self, case: Case) -> None:
+        check_case(case)
+
+    def short(self, case: Case, steps: int) -> Case:
+        n = case.numerics
+        return case.with_(t_max=min(n.t_max, steps * n.dt))
+
+    def start(self, case: Case) -> PlateRun:
+        return PlateRun(case)
+
+    def rebuild(self, case: Case, summary: dict[str, Any], arrays: dict[str, NDArray],
+                folder: Path) -> HeatResult:
+        return HeatResult(case=case, plate=build_plate(case), temperature=arrays["temperature"],
+                          reference=arrays["reference"], summary=summary,
+                          history=arrays["history"], out_dir=folder)
+
+    def figures(self, result: Any, out: Path | None) -> list[Any]:
+        """Fig. 9 (the steady field beside the series) and the map of the error."""
+        return [plot_fig9(result, out and out / "fig9_heat_plate.png"),
+                plot_error_map(result, out and out / "error_map.png")]
+
+    def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
+        return plot_compare_plate(results, path)
+
+    def report(self, summary: dict[str, Any]) -> Report:
+        s = summary
+        mx, my = s["max_abs_error_at"]
+        nx, ny = s["min_abs_error_at"]
+        lines = [
+            f"case {s['case']}: {s['particles']} particles ({s['particles_per_side']} per "
+            f"side), kernel {s['kernel']}, boundary {s['boundary']}, cspm {s['cspm']}",
+            f"  stopped by {s['stopped_by']} at t = {s['t_end']:.5f} s after {s['steps']} "
+            f"steps (paper: {s['paper_stop_time']} s; exact solution under the same rule: "
+            f"{s['exact_stop_time']:.4f} s)",
+            f"  against the series ({s['series_terms']} odd terms):",
+            f"    largest |T_SPH - T_series|  {s['max_abs_error']:.4f} degC at ({mx:.4f}, "
+            f"{my:.4f})",
+            f"    smallest                    {s['min_abs_error']:.2e} degC at ({nx:.4f}, "
+            f"{ny:.4f})",
+            f"    mean {s['mean_abs_error']:.4f} degC, rms {s['rms_error']:.4f} degC, "
+            f"relative (rms) {100 * s['relative_error']:.2f} %",
+            f"  wall time {s['wall_time_s']:.2f} s (time loop {s['loop_time_s']:.2f} s, "
+            f"{s['ns_per_pair_update']:.2f} ns per pair-update)"]
+        return Report("series solution", f"max {s['max_abs_error']:.3f} degC, mean "
+                      f"{s['mean_abs_error']:.4f} degC, stop {s['t_end']:.3f} s", lines)
+

@@ -1,0 +1,184 @@
+"""The problems, and the registry that finds a case file's problem.
+
+A case file names its problem in ``[case] problem``: a bundled one
+(:data:`BUNDLED`: the heat plate, the still tank, the dam break), or a class in
+a Python file beside the case file, ``problem = "rod.py:HeatedRod"``, loaded
+without installing anything (``examples/custom_problem/``). Either way the
+problem is an object that satisfies :class:`~pysph_edu.problems.base.Problem`;
+:func:`load_case` builds the case against its schema and keeps the problem in
+``case.problem``, which is all that the driver, the command line, sweeps,
+studies, export and the figures use.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import importlib.util
+import sys
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from ..case import (
+    SECTION_NAMES,
+    Case,
+    CaseError,
+    build_case,
+    locate,
+    needs,
+    resolve_case_path,
+    schema_rows,
+)
+from .base import Problem, Report, Run, RunBase
+from .dam_break import DamBreak
+from .heat_plate import HeatPlate
+from .still_tank import StillTank
+
+__all__ = ["BUNDLED", "Problem", "Report", "Run", "RunBase", "case_from_dict", "find_problem",
+           "load_case", "schema_markdown"]
+
+BUNDLED: dict[str, Problem] = {p.name: p for p in (HeatPlate(), StillTank(), DamBreak())}
+"""The problems shipped with the package, by the name a case file gives them."""
+
+DEFAULT_PROBLEM = "heat_diffusion"
+"""The problem of a case file that names none (the paper's first case)."""
+
+_LOADED: dict[tuple[Path, str], Problem] = {}
+
+
+def find_problem(name: Any, where: Path, source: str) -> Problem:
+    """The problem a case file names: a bundled one, or ``file.py:Class`` with the file
+    beside the case file (``where`` is its folder). One line for anything else."""
+    if isinstance(name, str) and name in BUNDLED:
+        return BUNDLED[name]
+    if not isinstance(name, str) or ":" not in name or not name.split(":")[0].endswith(".py"):
+        near = difflib.get_close_matches(str(name), list(BUNDLED), n=1)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
+        raise CaseError(f"{source}: case.problem = {name!r}: not a problem{hint}; allowed: "
+                        f"{', '.join(BUNDLED)}, or file.py:Class beside the case file")
+    file_name, class_name = name.rsplit(":", 1)
+    path = (where / file_name).resolve()
+    key = (path, class_name)
+    if key not in _LOADED:
+        _LOADED[key] = _load_user_problem(path, class_name, source)
+    return _LOADED[key]
+
+
+def _load_user_problem(path: Path, class_name: str, source: str) -> Problem:
+    """A problem class from a Python file, instantiated and checked against the protocol."""
+    where = f"{source}: case.problem = '{path.name}:{class_name}'"
+    if not path.is_file():
+        raise CaseError(f"{where}: no file {path.name} beside the case file")
+    module_name = f"pysph_edu_user_{path.stem}_{hashlib.sha1(str(path).encode()).hexdigest()[:8]}"
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    if spec is None or spec.loader is None:
+        raise CaseError(f"{where}: {path.name} is not a Python file")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module  # dataclasses look their module up while it loads
+    try:
+        spec.loader.exec_module(module)
+    except Exception as err:  # the student's file: say what broke, in one line
+        del sys.modules[module_name]
+        raise CaseError(f"{where}: {path.name} fails to load: {type(err).__name__}: "
+                        f"{err}") from None
+    cls = getattr(module, class_name, None)
+    if not isinstance(cls, type):
+        found = sorted(n for n, v in vars(module).items() if isinstance(v, type)
+                       and v.__module__ == module_name)
+        raise CaseError(f"{where}: {path.name} has no class {class_name}; its classes: "
+                        f"{', '.join(found) or 'none'}")
+    try:
+        problem = cls()
+    except Exception as err:
+        raise CaseError(f"{where}: {class_name}() fails: {type(err).__name__}: {err}") from None
+    _check_protocol(problem, where)
+    return problem
+
+
+def _check_protocol(problem: Any, where: str) -> None:
+    """One line naming what a user's problem lacks of :class:`Problem`."""
+    wanted = [n for n in ("name", "paper_figure", "sections", "check", "short", "start",
+                          "rebuild", "figures", "compare_figure", "report")
+              if not hasattr(problem, n)]
+    if wanted:
+        raise CaseError(f"{where}: not a Problem (pysph_edu.problems.base): it has no "
+                        f"{', '.join(wanted)}")
+    sections = problem.sections
+    if not isinstance(sections, Mapping) or tuple(sections) != SECTION_NAMES or not all(
+            dataclasses.is_dataclass(c) for c in sections.values()):
+        raise CaseError(f"{where}: its sections must be the dataclasses of "
+                        f"{', '.join(SECTION_NAMES)}, in that order")
+
+
+def _named_problem(data: Mapping[str, Any], folder: Path, source: str) -> Problem:
+    """The problem of a case's data, a file of it looked for in ``folder``."""
+    info = data.get("case", {})
+    name = info.get("problem", DEFAULT_PROBLEM) if isinstance(info, Mapping) else None
+    return find_problem(name, folder, source)
+
+
+def load_case(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> Case:
+    """Load, override and validate a case.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A TOML file, or the name of a bundled case (``"heat_plate"``).
+    overrides : mapping, optional
+        Keys (bare or ``section.key``) and values that replace the file's.
+
+    Raises
+    ------
+    CaseError
+        With a message naming the file, the key, the value and what is allowed.
+    """
+    path = resolve_case_path(name_or_path)
+    source = str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{source}: not valid TOML: {err}") from None
+    except UnicodeDecodeError:
+        raise CaseError(f"{source}: not a text file") from None
+    except RecursionError:
+        raise CaseError(f"{source}: not a case file: tables or arrays nested too deep") from None
+    if not data:
+        raise CaseError(needs(source))
+    problem = _named_problem(data, path.parent, source)
+    given: dict[tuple[str, str], str] = {}
+    for key, value in (overrides or {}).items():
+        section, name = locate(key, f"--set {key}={value!r}", problem.sections)
+        data.setdefault(section, {})
+        if not isinstance(data[section], dict):
+            raise CaseError(f"{source}: [{section}] must be a table")
+        data[section][name] = value
+        given[(section, name)] = key
+    return build_case(data, source, problem, given)
+
+
+def case_from_dict(data: Mapping[str, Any], source: str, case_file: str | None = None) -> Case:
+    """A case from nested plain data, as :meth:`Case.as_dict` gives it (a run's
+    ``summary.json`` keeps it as ``resolved_case``), validated as a file would be. A
+    problem in a file is looked for beside ``case_file``, the case file of the run."""
+    where = Path(case_file).parent if case_file else Path(source).parent
+    return build_case(data, source, _named_problem(data, where, source))
+
+
+def schema_markdown() -> str:
+    """The documentation of every case key, as ``docs/case_keys.md`` holds it."""
+    lines = ["# Case keys", "",
+             "Generated by `pysph-edu keys --markdown` from the schema of each problem in",
+             "`pysph_edu/problems/`; a test checks that this file is what the command prints.",
+             ""]
+    for problem in BUNDLED.values():
+        lines += [f"## {type(problem).__doc__.splitlines()[0]} (`problem = \"{problem.name}\"`)",
+                  "", "| key | type | unit | default | allowed | meaning |",
+                  "|---|---|---|---|---|---|"]
+        for key, ftype, unit, default, allowed, doc in schema_rows(problem):
+            shown = default if default.startswith("(") else f"`{default}`"
+            lines.append(f"| `{key}` | {ftype} | {unit} | {shown} | {allowed} | {doc} |")
+        lines.append("")
+    return "\n".join(lines)

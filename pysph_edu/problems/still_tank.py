@@ -1,0 +1,66 @@
+"""Section 5.2: water at rest in a tank, the flowchart of Fig. 13.
+
+The tank is full from wall to wall and nothing should move: the pressure is
+compared with the hydrostatic one, P = rho0 g (H - y), particle by particle and
+along the centreline, and the kinetic energy says how still the water stays.
+Everything else is every tank's (:mod:`.tank`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from numpy.typing import NDArray
+
+from ..case import Case, CaseError
+from ..plotting import plot_compare_still_tank, plot_fig11, plot_fig12
+from ..reference import hydrostatic_figures
+from .base import Report
+from .tank import Tank, TankProblem, absolute_pressure, centreline_profile
+
+
+class StillTank(TankProblem):
+    """Section 5.2: a tank of water at rest, against the hydrostatic pressure."""
+
+    name = "still_tank"
+    paper_figure = "Fig. 13"
+    hydrostatic = True
+
+    def check(self, case: Case) -> None:
+        super().check(case)
+        g = case.geometry
+        if abs(g.column_width - g.tank_width) > 1e-12:
+            raise CaseError(f"{case.source}: geometry.column_width = {g.column_width!r}: a "
+                            "still tank is full from wall to wall: allowed column_width = "
+                            f"tank_width = {g.tank_width!r} (a narrower column is the dam_break "
+                            "problem)")
+
+    def reference(self, case: Case, tank: Tank, history: dict[str, NDArray]) -> dict[str, Any]:
+        y_line, p_line = centreline_profile(case, tank)
+        return hydrostatic_figures(case, tank.x[: tank.n_fluid, 1], absolute_pressure(case, tank),
+                                   y_line, p_line, history, tank.dx)
+
+    def figures(self, result: Any, out: Path | None) -> list[Any]:
+        """Fig. 11 (the particles at t = 0) and Fig. 12 (the still tank against hydrostatics)."""
+        return [plot_fig11(result, out and out / "fig11_initial.png"),
+                plot_fig12(result, out and out / "fig12_still_tank.png")]
+
+    def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
+        return plot_compare_still_tank(results, path)
+
+    def report(self, summary: dict[str, Any]) -> Report:
+        s = summary
+        lines = [*self.report_lines(s),
+                 f"  against rho0 g (H - y): rms pressure error "
+                 f"{100 * s['pressure_rms_error']:.3f} %, largest "
+                 f"{100 * s['pressure_max_error']:.3f} % of rho0 g H (per particle; along the "
+                 f"centreline: rms {100 * s['pressure_profile_rms_error']:.3f} %, largest "
+                 f"{100 * s['pressure_profile_max_error']:.3f} %)",
+                 f"  largest displacement {s['max_displacement_dx']:.3g} dx; final kinetic "
+                 f"energy {s['kinetic_energy_final']:.3g} J/m",
+                 self.speed_line(s)]
+        return Report("hydrostatic", f"rms {100 * s['pressure_rms_error']:.2f} %, max "
+                      f"{100 * s['pressure_max_error']:.2f} % of rho0gH, moved "
+                      f"{s['max_displacement_dx']:.2g} dx", lines)
