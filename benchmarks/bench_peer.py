@@ -79,7 +79,7 @@ def run_ours(tf: float, where: str) -> dict[str, Any]:
                            "--set", f"dx={1 / 33!r}", "--set", f"t_end={tf}",
                            # PySPH's own kernel, h and viscosity, and no density diffusion
                            # (its dam_break_2d has none), whatever the case file holds
-                           "--set", "kernel=wendland_quintic", "--set", "h_factor=1.3",
+                           "--set", "kernel=wendland_quintic", "--set", "support_radius=2.6",
                            "--set", "av_alpha=0.1", "--set", "density_diffusion=false",
                            "--set", "output=false", "--no-figures", "--out", where, "--overwrite"],
                           capture_output=True, text=True)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import sys
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
@@ -21,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import CaseError
-from .kernels import kernel_name
+from .kernels import KERNEL_ALIASES, kernel_name
 from .paths import NAME_RULE, is_safe_name
 
 FLOWCHART_ROUTINES: tuple[str, ...] = (
@@ -111,6 +112,115 @@ MOST_STEPS = 10**9
 """The most time steps a run may ask for (t_end over the time step)."""
 
 
+@dataclass(frozen=True)
+class Renamed:
+    """An old spelling of a key that a case file may still use: ``old`` (``"numerics.t_max"``)
+    is now ``new``. ``convert`` turns the old value into the new key's, given the old key's
+    section as written; with ``value``, only that old value is renamed."""
+
+    old: str
+    new: str
+    convert: Callable[[Any, Mapping[str, Any]], Any] | None = None
+    value: Any = None
+
+    def matches(self, section: str, key: str, value: Any) -> bool:
+        return self.old == f"{section}.{key}" and (self.value is None or value == self.value)
+
+
+_NOTED: set[str] = set()
+
+
+def _toml(value: Any) -> str:
+    """A value as a case file writes it (``true``, ``'text'``, ``2.5``)."""
+    return str(value).lower() if isinstance(value, bool) else repr(value)
+
+
+def deprecated(text: str) -> None:
+    """A one-line deprecation note on standard error, once per process (``-q`` or not)."""
+    if text not in _NOTED:
+        _NOTED.add(text)
+        print(f"pysph-edu: note: {text}", file=sys.stderr, flush=True)
+
+
+def _rename(data: dict[str, Any], section: str, key: str, value: Any, renamed: Any,
+            where: str) -> bool:
+    """Write an old key's value under its new name in ``data``, with its note; False for a
+    key that is not an old spelling."""
+    for r in renamed:
+        if r.matches(section, key, value):
+            raw = data.get(section, {})
+            new_value = r.convert(value, raw) if r.convert is not None else value
+            new_section, new_key = r.new.split(".")
+            data.setdefault(new_section, {})[new_key] = new_value
+            shown = f" = {_toml(value)}" if r.value is not None or r.convert is not None else ""
+            deprecated(f"{where}: {r.old}{shown} is an old spelling; write {r.new} = "
+                       f"{_toml(new_value)}")
+            return True
+    return False
+
+
+def upgrade(data: Mapping[str, Any], source: str, problem: Any) -> dict[str, Any]:
+    """A case's data with every old spelling (``problem.renamed``, kernel aliases) written
+    the new way, each with a one-line note; an old key beside its new one is refused."""
+    out = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    for r in getattr(problem, "renamed", ()):
+        section, key = r.old.split(".")
+        raw = out.get(section)
+        if not isinstance(raw, dict) or key not in raw or not r.matches(section, key, raw[key]):
+            continue
+        new_section, new_key = r.new.split(".")
+        value = raw.pop(key)
+        target = out.get(new_section)
+        if isinstance(target, dict) and new_key in target:
+            raise CaseError(f"{source}: {r.old} and {r.new} are both given; {r.old} is the old "
+                            f"spelling of {r.new}: keep {r.new}")
+        _rename(out, section, key, value, (r,), source)
+    numerics = out.get("numerics")
+    if isinstance(numerics, dict) and isinstance(numerics.get("kernel"), str) and \
+            numerics["kernel"] in KERNEL_ALIASES:
+        old = numerics["kernel"]
+        numerics["kernel"] = KERNEL_ALIASES[old]
+        deprecated(f"{source}: numerics.kernel = {old!r} is an old spelling; write "
+                   f"numerics.kernel = {numerics['kernel']!r}")
+    return out
+
+
+def set_overrides(data: dict[str, Any], overrides: Mapping[str, Any], source: str,
+                  problem: Any, where: Callable[[str, Any], str]) -> dict[tuple[str, str], str]:
+    """Put ``--set`` values (bare or ``section.key``) into a case's data; an old spelling is
+    written the new way with its note, after the others (it may read them: the kernel). The
+    keys as the user typed them, by (section, key)."""
+    given: dict[tuple[str, str], str] = {}
+    renamed = getattr(problem, "renamed", ())
+    late = []
+    for key, value in overrides.items():
+        section, name = locate(key, where(key, value), problem.sections, renamed)
+        data.setdefault(section, {})
+        if not isinstance(data[section], dict):
+            raise CaseError(f"{source}: [{section}] must be a table")
+        if any(r.old == f"{section}.{name}" for r in renamed):
+            late.append((section, name, value, key))
+            continue
+        if (section, name) == ("numerics", "kernel") and isinstance(value, str) and \
+                value in KERNEL_ALIASES:
+            deprecated(f"--set {key}: numerics.kernel = {value!r} is an old spelling; write "
+                       f"numerics.kernel = {KERNEL_ALIASES[value]!r}")
+            value = KERNEL_ALIASES[value]
+        data[section][name] = value
+        given[(section, name)] = key
+    for section, name, value, key in late:
+        for r in renamed:
+            new = tuple(r.new.split("."))
+            if r.matches(section, name, value) and new in given:
+                raise CaseError(f"--set {key} and --set {given[new]}: both set {r.new} "
+                                f"({section}.{name} is its old spelling); keep {r.new}")
+        if not _rename(data, section, name, value, renamed, f"--set {key}"):
+            data[section][name] = value  # the old key, with a value that is not renamed
+        given.update({tuple(r.new.split(".")): key for r in renamed
+                      if r.matches(section, name, value)})
+    return given
+
+
 def fixed_routines(sections: Mapping[str, type]) -> dict[str, tuple[bool, str]]:
     """The [routines] flags of a schema that are not switches: their value and why. Every
     other flag switches its stage of Fig. 8 on or off (docs/case_keys.md)."""
@@ -144,10 +254,8 @@ class Case:
 
     def with_(self, **overrides: Any) -> Case:
         """A copy with some keys changed (bare ``key`` or ``section.key``), re-validated."""
-        data = self.as_dict()
-        for key, value in overrides.items():
-            section, name = locate(key, self.source, self.problem.sections)
-            data[section][name] = value
+        data: dict[str, Any] = self.as_dict()
+        set_overrides(data, overrides, self.source, self.problem, lambda k, v: self.source)
         return build_case(data, self.source, self.problem)
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
@@ -155,15 +263,21 @@ class Case:
         return {s: dataclasses.asdict(getattr(self, s)) for s in SECTION_NAMES}
 
 
-def locate(key: str, source: str, sections: Mapping[str, type]) -> tuple[str, str]:
-    """Section and field of a key given bare (``dt``) or qualified (``numerics.dt``)."""
+def locate(key: str, source: str, sections: Mapping[str, type],
+           renamed: Any = ()) -> tuple[str, str]:
+    """Section and field of a key given bare (``dt``) or qualified (``numerics.dt``); an old
+    spelling (``renamed``) is found where it was."""
     SECTIONS = sections  # noqa: N806 - the schema of the case's problem
+    names = {s: {f.name for f in fields(cls)} for s, cls in SECTIONS.items()}
+    for r in renamed:
+        old_section, old_key = r.old.split(".")
+        names.setdefault(old_section, set()).add(old_key)
     if "." in key:
         section, name = key.split(".", 1)
-        if section in SECTIONS and name in {f.name for f in fields(SECTIONS[section])}:
+        if section in SECTIONS and name in names[section]:
             return section, name
     else:
-        owners = [s for s, cls in SECTIONS.items() if key in {f.name for f in fields(cls)}]
+        owners = [s for s in SECTIONS if key in names[s]]
         if len(owners) == 1:
             return owners[0], key
         if len(owners) > 1:
@@ -223,9 +337,11 @@ def _shown(name: str) -> str:
 
 def build_case(data: Mapping[str, Any], source: str, problem: Any,
                given: Mapping[tuple[str, str], str] | None = None) -> Case:
-    """Validate nested data against ``problem.sections``, build the frozen case, then apply
-    the rules that involve several keys: the fixed [routines] flags and ``problem.check``."""
+    """Validate nested data against ``problem.sections`` (old spellings written the new way
+    first), build the frozen case, then apply the rules that involve several keys: the fixed
+    [routines] flags and ``problem.check``."""
     SECTIONS = problem.sections  # noqa: N806 - the schema of this problem
+    data = upgrade(data, source, problem)
     unknown = [s for s in data if s not in SECTIONS]
     for s in unknown:
         near = difflib.get_close_matches(s, list(SECTIONS), n=1)

@@ -50,7 +50,7 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
 
 def default_folder(name: str, overrides: Sequence[str], root: str = "out") -> Path:
     """``out/<case>`` for the case as it is; each ``--set`` variant gets its own folder,
-    named after its overrides (``out/heat_plate--kernel=lucy--particles_per_side=90``)."""
+    named after its overrides (``out/heat_plate--kernel=lucy_quartic--particles_per_side=90``)."""
     parts = [name]
     for pair in sorted(overrides):
         key, _, value = pair.partition("=")
@@ -381,7 +381,7 @@ EXIT_TEXT = "exit status:\n" + "\n".join(f"  {code:<4} {text}" for code, text in
 
 EPILOG = """examples:
   pysph-edu run heat_plate                       the paper's Sect. 5.1 -> out/heat_plate/
-  pysph-edu run heat_plate --set kernel=lucy     a variant -> out/heat_plate--kernel=lucy/
+  pysph-edu run heat_plate --set kernel=wendland_quintic  a variant, in its own folder
   pysph-edu run dam_break --set t_end=2          Sect. 5.3 to 2 s
   pysph-edu check still_tank_eos --set dx=0.005  validate without running
   pysph-edu explain eq13                         the routine behind Eq. (13), with its source
@@ -442,7 +442,7 @@ def _add_run(sub: Any) -> None:
     """``pysph-edu run``."""
     p = _sub(sub, "run", "run a case and compare it with its reference",
              "  pysph-edu run heat_plate\n"
-             "  pysph-edu run heat_plate --set particles_per_side=90 --set kernel=lucy\n"
+             "  pysph-edu run heat_plate --set particles_per_side=90 --set kernel=lucy_quartic\n"
              "  pysph-edu run dam_break --set t_end=2 --out out/db2 --overwrite\n"
              "  pysph-edu run dam_break --resume out/dam_break      (after Ctrl-C)")
     p.add_argument("case", help=CASE_HELP)

@@ -14,7 +14,7 @@ from pathlib import Path
 from .case import Case, CaseError
 from .kernels import support_factor
 from .output import package_version, write_text
-from .problems.tank import TankProblem, constants
+from .problems.tank import TankProblem, constants, h_factor
 
 PYSPH_KERNELS = {"cubic_spline": "CubicSpline", "wendland_quintic": "WendlandQuintic",
                  "quintic_spline": "QuinticSpline"}
@@ -126,7 +126,7 @@ def pysph_application(case: Case) -> str:
     step = case.output.interval  # the front's history: a snapshot every output.interval
     times = [round(k * step, 12) for k in range(int(n.t_end / step) + 1)]
     values = {
-        "DX": g.dx, "HDX": n.h_factor, "H": cst.h, "RHO0": p.rho0, "C0": cst.c0,
+        "DX": g.dx, "HDX": h_factor(n), "H": cst.h, "RHO0": p.rho0, "C0": cst.c0,
         "GAMMA": p.gamma, "B": cst.b, "ALPHA": n.av_alpha if r.artificial_viscosity else 0.0,
         "BETA": n.av_beta if r.artificial_viscosity else 0.0,
         "G": p.gravity if r.external_forces else 0.0, "NU": p.viscosity,
@@ -153,7 +153,7 @@ connected water, dx/2 beyond the last particle), is written to <output dir>/fron
 
 The same as pysph-edu: the geometry, the lattice of the column (particles at
 ((i + 1/2) dx, (j + 1/2) dx), hydrostatic density by the inverse of Eq. (8)), dx, the
-{n.kernel} kernel and h = {n.h_factor} dx, rho0, c0, gamma, the artificial viscosity
+{n.kernel} kernel and h = {h_factor(n)} dx, rho0, c0, gamma, the artificial viscosity
 (alpha = {values["ALPHA"]}, beta = {values["BETA"]}) and gravity.
 
 What differs (PySPH's WCSPH scheme is the closest it has):
@@ -187,7 +187,7 @@ def _docstring(text: str) -> str:
 
 def math_layers(case: Case) -> int:
     """Wall layers of a type II tank: as many as the support reaches (fluid.build_tank)."""
-    return math.ceil(support_factor(case.numerics.kernel) * case.numerics.h_factor - 1e-9)
+    return math.ceil(support_factor(case.numerics.kernel) * h_factor(case.numerics) - 1e-9)
 
 
 def export(case: Case, to: str, path: str | Path, overwrite: bool = False) -> Path:

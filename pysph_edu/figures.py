@@ -23,7 +23,7 @@ from .explain import plot_flowchart
 from .kernels import KERNEL_IDS, KERNEL_TITLES, kernel, support_factor
 from .plotting import plot_convergence, save_figure, subplots
 from .problems import load_case
-from .problems.tank import build_tank
+from .problems.tank import build_tank, h_factor
 from .progress import bar_wanted, say
 from .report import print_summary, reference_line
 from .results import figures as draw_figures
@@ -48,7 +48,7 @@ def fig2_influence_domain(out: Path) -> Path:
     case = load_case("dam_break")
     tank = build_tank(case)
     x = tank.x[: tank.n_fluid]
-    h = case.numerics.h_factor * case.geometry.dx
+    h = h_factor(case.numerics) * case.geometry.dx
     r_cut = support_factor(case.numerics.kernel) * h
     i, j = find_pairs(x, r_cut, "grid")
     a = int(np.argmin(np.sum((x - [0.07, 0.15]) ** 2, axis=1)))

@@ -19,7 +19,8 @@ KERNEL_ALIASES: dict[str, str] = {
     "quintic": "wendland_quintic",
     "wendland": "wendland_quintic",
 }
-"""Short names accepted wherever a kernel is named (``--set kernel=lucy``)."""
+"""Old short names, still read with a deprecation note in a case (``--set kernel=lucy``):
+one spelling per kernel, as in the literature (``quintic`` was Wendland's)."""
 
 KERNEL_TITLES: dict[str, str] = {
     "lucy_quartic": "Lucy quartic (1977)",

@@ -48,7 +48,7 @@ CASES: list[list[str]] = [
     ["run", "still_tank", "--set", "column_width=0.3"],
     ["run", "still_tank", "--set", "dx=0.007"],
     ["run", "still_tank_eos", "--set", "boundary=walls"],
-    ["run", "still_tank_eos", "--set", "h_factor=0.7"],
+    ["run", "still_tank_eos", "--set", "support_radius=1.4"],
     ["run", "still_tank_eos", "--set", "gamma=70"],
     ["run", "still_tank_eos", "--set", "energy_equation=true"],
     ["run", "dam_break", "--set", "tank_width=0.146"],
@@ -79,7 +79,7 @@ CASES: list[list[str]] = [
     ["run", "dam_break", "--set", "fixed_dt=inf", "--set", "allow_unstable_dt=true"],
     ["run", "dam_break", "--set", "t_end=inf"],
     ["run", "dam_break", "--set", "t_end=1e308"],
-    ["run", "heat_plate", "--set", "t_max=1e308"],
+    ["run", "heat_plate", "--set", "t_end=1e308"],
     ["run", "dam_break", "--set", "name=../x"],
     ["run", "dam_break", "--set", "name=/somewhere"],
     ["run", "heat_plate", "--set", "particles_per_side=1000000"],
@@ -151,7 +151,7 @@ HOSTILE: list[tuple[int, list[str]]] = [
 ]
 
 SWEEP = '[sweep]\nname = "{name}"\ncase = "heat_plate"\n[set]\nparticles_per_side = 8\n' \
-    't_max = 0.02\n'
+    't_end = 0.02\n'
 SWEEPS = {
     "label_dotdot": SWEEP.format(name="s") + '[[variant]]\nlabel = ".."\n',
     "label_dot": SWEEP.format(name="s") + '[[variant]]\nlabel = "."\n',
@@ -187,7 +187,7 @@ def _pysph_edu(*argv: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def _damaged_runs(fix: Path) -> None:
     """Run folders damaged in every way a hostile user tried, and edited checkpoints."""
-    plate = ["run", "heat_plate", "--set", "particles_per_side=8", "--set", "t_max=0.02",
+    plate = ["run", "heat_plate", "--set", "particles_per_side=8", "--set", "t_end=0.02",
              "--no-figures", "--out"]
     for name in ("someone", "bad_zip", "missing_array", "case_list", "corrupt_summary",
                  "linked", "held", "manifest_up", "victim"):

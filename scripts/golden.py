@@ -2,6 +2,8 @@
 
     python scripts/golden.py --write    record them in tests/data/golden.npz
     python scripts/golden.py --check    run again and say whether they are bit for bit equal
+    python scripts/golden.py --against REV   the same, against the Python of a git revision
+                                              run here with this build's compiled core
 
 A refactoring of the orchestrator must leave these untouched; ``tests/test_golden.py`` runs
 the same four cases and compares. When the physics changes on purpose, write the file again
@@ -11,6 +13,7 @@ and say so in the commit.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -84,11 +87,45 @@ def differences(now: dict[str, np.ndarray], then: dict[str, np.ndarray]) -> list
     return bad
 
 
+def numbers_at(revision: str) -> dict[str, np.ndarray]:
+    """:func:`everything` as the Python of a git revision computes it, on this machine and
+    with this build's compiled core (the Fortran is the same): a refactoring of the Python is
+    bit for bit equal to the revision before it, whatever the last bits of this CPU."""
+    import glob
+    import subprocess
+
+    import pysph_edu._core as core
+
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "-C", str(root), "worktree", "add", "--detach", "-q", str(tree),
+                        revision], check=True)
+        try:
+            for built in glob.glob(str(Path(core.__file__).parent / "_core*.so")) + \
+                    [core.__file__]:
+                shutil.copy(built, tree / "pysph_edu")
+            out = Path(tmp) / "numbers.npz"
+            probe = ("import sys; sys.meta_path = [f for f in sys.meta_path if 'meson' not in "
+                     "type(f).__module__.lower()]; sys.path[:0] = [sys.argv[1], sys.argv[1] + "
+                     "'/scripts']; import numpy, golden; numpy.savez(sys.argv[2], "
+                     "**golden.everything())")
+            subprocess.run([sys.executable, "-c", probe, str(tree), str(out)], check=True,
+                           cwd=tmp)
+            with np.load(out) as data:
+                return {k: data[k] for k in data.files}
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(tree)],
+                           check=False)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--write", action="store_true", help="record the numbers")
     group.add_argument("--check", action="store_true", help="compare with the record")
+    group.add_argument("--against", metavar="REV", help="compare with a git revision's Python, "
+                       "run here with this build's compiled core")
     args = parser.parse_args(argv)
     now = everything()
     if args.write:
@@ -96,10 +133,14 @@ def main(argv: list[str] | None = None) -> int:
         np.savez_compressed(GOLDEN, **now)
         print(f"{len(now)} numbers and arrays recorded in {GOLDEN.name}")
         return 0
-    with np.load(GOLDEN) as data:
-        then = {k: data[k] for k in data.files}
+    if args.against:
+        then, what = numbers_at(args.against), f"revision {args.against}"
+    else:
+        with np.load(GOLDEN) as data:
+            then, what = {k: data[k] for k in data.files}, GOLDEN.name
     bad = differences(now, then)
-    print(f"{len(now)} numbers and arrays; bit for bit equal: {'yes' if not bad else 'no'}")
+    print(f"{len(now)} numbers and arrays against {what} ({len(then)}); bit for bit equal: "
+          f"{'yes' if not bad else 'no'}")
     for key in bad[:40]:
         print(f"  differs: {key}")
     return 1 if bad else 0

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+import pysph_edu
 from pysph_edu import CaseError, load_case
 from pysph_edu.case import FLOWCHART_ROUTINES, enabled, parse_override, schema_rows
 from pysph_edu.problems.heat_plate import build_operator, build_plate
@@ -59,7 +60,7 @@ def test_overrides_bare_qualified_and_aliases() -> None:
     ({"time_integration": False}, "routines.time_integration = false: fixed at true for problem "
      "heat_diffusion: the loop is the time integration"),
     ({"cspm": "yes"}, "routines.cspm = 'yes': expected bool"),
-    ({"dt": 5.0}, "numerics.dt = 5.0: allowed at most numerics.t_max"),
+    ({"dt": 5.0}, "numerics.dt = 5.0: allowed at most numerics.t_end"),
 ])
 def test_bad_values_name_key_value_and_what_is_allowed(overrides, message) -> None:
     with pytest.raises(CaseError, match=_escape(message)):
@@ -118,7 +119,7 @@ def test_docs_case_keys_is_what_the_schema_generates() -> None:
 
 @pytest.mark.parametrize(("name", "overrides", "message"), [
     ("heat_plate", {"support_radius": 2.0}, "the support holds 9 particles"),
-    ("dam_break", {"h_factor": 0.7}, "the paper asks for at least 21 in 2D"),
+    ("dam_break", {"support_radius": 1.4}, "the paper asks for at least 21 in 2D"),
     ("still_tank", {"column_width": 0.3}, "a still tank is full from wall to wall"),
     ("dam_break", {"tank_width": 0.146}, "the column fills the tank"),
     ("dam_break", {"dx": 0.01}, "must be a whole number of spacings"),
@@ -130,3 +131,44 @@ def test_docs_case_keys_is_what_the_schema_generates() -> None:
 def test_inconsistent_combinations(name: str, overrides: dict, message: str) -> None:
     with pytest.raises(CaseError, match=_escape(message)):
         load_case(name, overrides)
+
+
+OLD_SPELLINGS = [
+    ("heat_plate", {"t_max": 0.5}, {"t_end": 0.5}, "numerics.t_max is an old spelling; write "
+     "numerics.t_end = 0.5"),
+    ("dam_break", {"h_factor": 1.3}, {"support_radius": 2.6}, "numerics.h_factor = 1.3 is an "
+     "old spelling; write numerics.support_radius = 2.6"),
+    ("still_tank", {"kernel": "quintic_spline", "h_factor": 1.3}, {"kernel": "quintic_spline",
+     "support_radius": 1.3 * 3}, "write numerics.support_radius = 3.9"),
+    ("heat_plate", {"laplacian": "cspm"}, {"cspm": True}, "numerics.laplacian = 'cspm' is an "
+     "old spelling; write routines.cspm = true"),
+    ("heat_plate", {"kernel": "quintic"}, {"kernel": "wendland_quintic"}, "numerics.kernel = "
+     "'quintic' is an old spelling; write numerics.kernel = 'wendland_quintic'"),
+]
+
+
+@pytest.mark.parametrize(("name", "old", "new", "note"), OLD_SPELLINGS)
+def test_an_old_spelling_is_read_with_a_note(name: str, old: dict, new: dict, note: str,
+                                            capsys) -> None:
+    pysph_edu.case._NOTED.clear()
+    assert load_case(name, old) == load_case(name, new)
+    err = capsys.readouterr().err
+    assert note in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_an_old_spelling_in_a_file_and_beside_its_new_one(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "old.toml"
+    path.write_text('[case]\nname = "old"\nproblem = "dam_break"\n[numerics]\nh_factor = 2.0\n'
+                    'kernel = "wendland"\n')
+    pysph_edu.case._NOTED.clear()
+    case = load_case(path)
+    assert case.numerics.support_radius == 4.0 and case.numerics.kernel == "wendland_quintic"
+    assert "numerics.h_factor = 2.0 is an old spelling" in capsys.readouterr().err
+    path.write_text('[case]\nname = "old"\n[numerics]\nt_max = 1.0\nt_end = 2.0\n')
+    with pytest.raises(CaseError, match="t_max and numerics.t_end are both given"):
+        load_case(path)
+    with pytest.raises(CaseError, match="both set numerics.t_end"):
+        load_case("heat_plate", {"t_max": 1.0, "t_end": 2.0})
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    for old in ("numerics.t_max", "numerics.h_factor", 'numerics.laplacian = "cspm"', "`quintic`"):
+        assert old in readme

@@ -85,7 +85,7 @@ def _prepare(folder: Path, command: str) -> None:
     shutil.copytree(REPO / "examples", folder / "examples")
     shutil.copy(REPO / "cases" / "heat_plate.toml", folder / "my_case.toml")
     (folder / "my_sweep.toml").write_text('[sweep]\nname = "mine"\ncase = "heat_plate"\n'
-                                          "[set]\nparticles_per_side = 8\nt_max = 0.02\n"
+                                          "[set]\nparticles_per_side = 8\nt_end = 0.02\n"
                                           "[grid]\nkernel = [\"lucy\", \"cubic_spline\"]\n")
     if "out/dam_break" in command:  # an earlier run there: finished, or interrupted
         argv = [sys.executable, "-m", "pysph_edu", "run", "dam_break", "--no-figures"]

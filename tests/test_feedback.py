@@ -24,7 +24,7 @@ def test_the_bar_shows_elapsed_time_and_eta() -> None:
 
 
 def test_a_study_says_each_run_as_it_finishes(capsys) -> None:
-    jobs = convergence_jobs(load_case("heat_plate", {"t_max": 0.01}), sizes=(8, 10),
+    jobs = convergence_jobs(load_case("heat_plate", {"t_end": 0.01}), sizes=(8, 10),
                             kernels=("cubic_spline",))
     rows = run_many(jobs, workers=1)
     err = capsys.readouterr().err.splitlines()

@@ -42,3 +42,12 @@ def test_the_guard_sees_a_change() -> None:
     a = {"x": np.array([1.0, 2.0])}
     b = {"x": np.array([1.0, np.nextafter(2.0, 3.0)])}
     assert golden.differences(a, a) == [] and golden.differences(a, b) == ["x"]
+
+
+@pytest.mark.skipif(not (ROOT / ".git").exists(), reason="not a git checkout")
+def test_against_a_revision_compares_the_bits_of_its_python() -> None:
+    """``--against REV``: the committed Python, run here with this build's core, bit for bit
+    (a clean checkout of HEAD gives this tree's numbers exactly)."""
+    then, now = golden.numbers_at("HEAD"), golden.everything()
+    assert len(then) > 100 and set(then) == set(now)
+    assert golden.differences(now, then) == []

@@ -82,7 +82,7 @@ def test_virtual_particles_are_never_updated_and_real_ones_stay_in_range(paper_r
 
 
 def test_grid_and_direct_search_give_the_same_run() -> None:
-    base = load_case("heat_plate", {"particles_per_side": 16, "t_max": 0.02, "accuracy": False})
+    base = load_case("heat_plate", {"particles_per_side": 16, "t_end": 0.02, "accuracy": False})
     a = pysph_edu.run(base.with_(search="direct"))
     b = pysph_edu.run(base.with_(search="grid"))
     assert a.summary["steps"] == b.summary["steps"] == 2000

@@ -41,13 +41,13 @@ MAYBE_NAMES = st.one_of(FAIR, FAIR, NAMES)
 MAYBE_VALUES = st.one_of(st.none(), st.none(), VALUES)
 """None: the key keeps its small setting (no hostile value this time)."""
 
-KEYS = {"heat_diffusion": ["particles_per_side", "t_top", "t_left", "dt", "t_max",
+KEYS = {"heat_diffusion": ["particles_per_side", "t_top", "t_left", "dt", "t_end",
                            "diffusivity", "support_radius", "kernel", "boundary", "every",
                            "jitter", "steady_tolerance", "plate_length", "series_terms"],
-        "dam_break": ["dx", "t_end", "gravity", "rho0", "av_alpha", "courant", "h_factor",
+        "dam_break": ["dx", "t_end", "gravity", "rho0", "av_alpha", "courant", "support_radius",
                       "interval", "figure_times", "lj_strength", "fixed_dt", "viscosity",
                       "kernel", "integrator", "boundary", "tank_width"]}
-SMALL = {"heat_diffusion": {"particles_per_side": 8, "t_max": 0.01},
+SMALL = {"heat_diffusion": {"particles_per_side": 8, "t_end": 0.01},
          "dam_break": {"dx": 0.0365, "t_end": 0.02}}
 SETTINGS = settings(max_examples=50, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -81,7 +81,7 @@ def sandboxed(argv_for: Any) -> tuple[int, str, Path]:
         with contextlib.redirect_stdout(io.StringIO()), \
                 contextlib.redirect_stderr(io.StringIO()):
             assert cli.main(["run", "heat_plate", "--set", "particles_per_side=8", "--set",
-                             "t_max=0.01", "--no-figures", "--out", str(victim)]) == 0
+                             "t_end=0.01", "--no-figures", "--out", str(victim)]) == 0
         named = root / "named"
         argv = argv_for(root, named)
         before = files(root)
@@ -144,7 +144,7 @@ def test_hostile_sweep_files(sweep_name: str, labels: list[str], key: int, value
         variants = "".join(f"[[variant]]\nlabel = {toml_value(label)}\n{extra}"
                            for label in labels)
         path.write_text(f"[sweep]\nname = {toml_value(sweep_name)}\ncase = \"heat_plate\"\n"
-                        "[set]\nparticles_per_side = 8\nt_max = 0.01\n" + variants,
+                        "[set]\nparticles_per_side = 8\nt_end = 0.01\n" + variants,
                         encoding="utf-8")
         return ["sweep", str(path), "--out", str(named / "sweep"), "--workers", "1"]
 

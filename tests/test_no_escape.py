@@ -24,7 +24,7 @@ import pysph_edu
 from pysph_edu import driver, load_case
 from pysph_edu.errors import EXIT_CODES
 
-PLATE = ["--set", "particles_per_side=8", "--set", "t_max=0.02"]
+PLATE = ["--set", "particles_per_side=8", "--set", "t_end=0.02"]
 
 
 def cli(*argv: str, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -58,7 +58,7 @@ def tree(root: Path) -> dict[str, int]:
 
 def sweep_file(path: Path, body: str, name: str = "s") -> Path:
     path.write_text(f'[sweep]\nname = "{name}"\ncase = "heat_plate"\n[set]\n'
-                    f"particles_per_side = 8\nt_max = 0.02\n{body}")
+                    f"particles_per_side = 8\nt_end = 0.02\n{body}")
     return path
 
 
@@ -189,16 +189,16 @@ def test_a_failing_member_is_a_row_and_the_sweep_says_so(tmp_path: Path) -> None
 
 def test_a_killed_worker_is_a_row_and_the_others_finish(tmp_path: Path) -> None:
     path = sweep_file(tmp_path / "s.toml", "[grid]\nparticles_per_side = [8, 30, 9]\n"
-                      "t_max = [0.3]\n")
+                      "t_end = [0.3]\n")
     out = tmp_path / "o"
-    victim = out / "particles_per_side=30--t_max=0.3" / "run.lock"
+    victim = out / "particles_per_side=30--t_end=0.3" / "run.lock"
     proc = started(["sweep", str(path), "--out", str(out), "--workers", "2"], victim.is_file)
     time.sleep(0.2)
     os.kill(json.loads(victim.read_text())["pid"], signal.SIGKILL)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 5 and "Traceback" not in err, err
     rows = {r["label"]: r for r in rows_of(out)}
-    killed = rows.pop("particles_per_side=30--t_max=0.3")
+    killed = rows.pop("particles_per_side=30--t_end=0.3")
     assert killed["status"] == "error" and "SIGKILL" in killed["message"]
     assert {r["status"] for r in rows.values()} == {"ok"}
 
@@ -207,7 +207,7 @@ def test_a_killed_worker_is_a_row_and_the_others_finish(tmp_path: Path) -> None:
 
 def test_ctrl_c_on_a_parallel_sweep_stops_writes_and_resumes(tmp_path: Path) -> None:
     path = sweep_file(tmp_path / "s.toml", "[grid]\nparticles_per_side = [30, 31, 32, 33, 34]\n"
-                      "t_max = [0.3]\n")
+                      "t_end = [0.3]\n")
     out = tmp_path / "o"
     argv = ["sweep", str(path), "--out", str(out), "--workers", "2"]
     proc = started(argv, lambda: len(list(out.glob("*/run.lock"))) >= 2)
@@ -228,7 +228,7 @@ def test_ctrl_c_on_a_parallel_sweep_stops_writes_and_resumes(tmp_path: Path) -> 
     for r in rows:  # a member that was interrupted ends as an uninterrupted run would
         if r["label"] in resumed:
             fresh = pysph_edu.run(load_case("heat_plate", {
-                "particles_per_side": int(r["set.particles_per_side"]), "t_max": 0.3}))
+                "particles_per_side": int(r["set.particles_per_side"]), "t_end": 0.3}))
             assert float(r["mean_abs_error"]) == fresh.summary["mean_abs_error"]
 
 
@@ -239,13 +239,13 @@ def test_resume_reruns_a_variant_whose_sweep_file_changed(tmp_path: Path) -> Non
                       'kernel = "gauss"\n')
     out = tmp_path / "o"
     one_line(cli("sweep", str(path), "--out", str(out)), 5)
-    path.write_text(path.read_text().replace("t_max = 0.02", "t_max = 0.03")
+    path.write_text(path.read_text().replace("t_end = 0.02", "t_end = 0.03")
                     .replace('"gauss"', '"lucy"'))
     again = cli("sweep", str(path), "--out", str(out), "--resume")
     assert again.returncode == 0, again.stderr
-    assert "already finished" not in again.stderr  # both reran: a new t_max, a fixed kernel
+    assert "already finished" not in again.stderr  # both reran: a new t_end, a fixed kernel
     rows = rows_of(out)
-    assert {r["status"] for r in rows} == {"ok"} and {r["set.t_max"] for r in rows} == {"0.03"}
+    assert {r["status"] for r in rows} == {"ok"} and {r["set.t_end"] for r in rows} == {"0.03"}
 
 
 # ---------------------------------------------------------------- 7. one run per folder

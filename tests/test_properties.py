@@ -50,7 +50,7 @@ def test_coincident_particles_give_no_nan(points, name) -> None:
 toml_value = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=False, width=32),
                        st.booleans(), st.text(string.ascii_letters, max_size=8),
                        st.lists(st.integers(0, 5), max_size=3))
-keys = st.sampled_from(["dt", "kernel", "particles_per_side", "boundary", "cspm", "t_max",
+keys = st.sampled_from(["dt", "kernel", "particles_per_side", "boundary", "cspm", "t_end",
                         "support_radius", "diffusivity", "every", "nonsense", "series_terms",
                         "steady_tolerance", "pressure", "output"])
 

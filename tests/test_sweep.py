@@ -20,7 +20,7 @@ case = "heat_plate"
 x = "particles_per_side"
 y = "mean_abs_error"
 [set]
-t_max = 0.05
+t_end = 0.05
 [grid]
 particles_per_side = [8, 12]
 kernel = ["cubic_spline", "lucy_quartic"]

@@ -15,7 +15,7 @@ import pysph_edu
 from pysph_edu.case import fixed_routines
 
 SMALL = {
-    "heat_plate": {"particles_per_side": 12, "t_max": 0.6, "steady_tolerance": 1e-4},
+    "heat_plate": {"particles_per_side": 12, "t_end": 0.6, "steady_tolerance": 1e-4},
     "still_tank": {"dx": 0.05, "t_end": 0.05},
     "still_tank_eos": {"dx": 0.05, "t_end": 0.05},
     "dam_break": {"dx": 0.146 / 8, "t_end": 0.05},

@@ -54,9 +54,10 @@ def test_fig2_and_fig7(section3: Path) -> None:
     nb = np.genfromtxt(section3 / "fig2_neighbours.csv", delimiter=",", skip_header=1)
     from pysph_edu import load_case
     from pysph_edu.kernels import lattice_moments
+    from pysph_edu.problems.tank import h_factor
 
     num = load_case("dam_break").numerics
-    inside = lattice_moments(num.kernel, num.h_factor)[2]  # 44 at h = 2 dx
+    inside = lattice_moments(num.kernel, h_factor(num))[2]  # 44 at h = 2 dx
     # every lattice neighbour, plus at most the 4 on the rim (r = kh to round-off, W = 0)
     assert inside <= nb.shape[0] <= inside + 4
     assert np.all(np.diff(nb[np.argsort(nb[:, 1]), 2]) <= 1e-12)

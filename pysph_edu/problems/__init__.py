@@ -27,10 +27,10 @@ from ..case import (
     Case,
     CaseError,
     build_case,
-    locate,
     needs,
     resolve_case_path,
     schema_rows,
+    set_overrides,
 )
 from .base import Problem, Report, Run, RunBase
 from .dam_break import DamBreak
@@ -148,14 +148,8 @@ def load_case(name_or_path: str | Path, overrides: Mapping[str, Any] | None = No
     if not data:
         raise CaseError(needs(source))
     problem = _named_problem(data, path.parent, source)
-    given: dict[tuple[str, str], str] = {}
-    for key, value in (overrides or {}).items():
-        section, name = locate(key, f"--set {key}={value!r}", problem.sections)
-        data.setdefault(section, {})
-        if not isinstance(data[section], dict):
-            raise CaseError(f"{source}: [{section}] must be a table")
-        data[section][name] = value
-        given[(section, name)] = key
+    given = set_overrides(data, overrides or {}, source, problem,
+                          lambda key, value: f"--set {key}={value!r}")
     return build_case(data, source, problem, given)
 
 

@@ -28,13 +28,14 @@ from ..case import (
     TEMPERATURE_RANGE,
     Case,
     CaseInfo,
+    Renamed,
     length,
     positive,
     spec,
     temperature,
 )
 from ..errors import BlowUp, CaseError
-from ..kernels import KERNEL_ALIASES, support_factor
+from ..kernels import support_factor
 from ..plotting import plot_compare_plate, plot_error_map, plot_fig9
 from ..progress import StageClock
 from ..reference import compare_with_series, compare_with_transient, slowest_mode_stop_time
@@ -73,12 +74,12 @@ class Physics:
 @dataclass(frozen=True)
 class Numerics:
     kernel: str = spec("cubic_spline", "", "smoothing function W (Section 3)",
-                        choices=tuple(KERNEL_IDS) + tuple(KERNEL_ALIASES))
+                        choices=tuple(KERNEL_IDS))
     support_radius: float = spec(2.5, "dx", "radius kh of the influence domain",
                                   lambda v: 1.0 <= v <= 10.0, "1 to 10 (in particle spacings)")
     dt: float = spec(1.0e-5, "s", "time step", positive,
                       "> 0 and at most the explicit stability limit")
-    t_max: float = spec(2.0, "s", "simulated time at which the run stops in any case",
+    t_end: float = spec(2.0, "s", "simulated time at which the run stops in any case",
                          positive, "> 0")
     steady_tolerance: float = spec(1.0e-6, "degC", "eps: stop when max |dT| per step <= eps",
                                     positive, "> 0")
@@ -89,9 +90,9 @@ class Numerics:
     search: str = spec("direct", "", "neighbour search (Fig. 3)", choices=tuple(SEARCH_METHODS))
     series_terms: int = spec(500, "", "odd terms of the reference series (the author used 45)",
                               lambda v: 1 <= v <= 100000, "1 to 100000")
-    laplacian: str = spec("brookshaw", "", "the Laplacian: Eq. (13) (brookshaw), its CSPM "
-                           "correction (cspm, as routines.cspm) or the second-order consistent "
-                           "one (consistent)", choices=("brookshaw", "cspm", "consistent"))
+    laplacian: str = spec("brookshaw", "", "the Laplacian: Eq. (13) (brookshaw) or the "
+                          "second-order consistent one (consistent); its CSPM correction is "
+                          "routines.cspm", choices=("brookshaw", "consistent"))
     jitter: float = spec(0.0, "dx", "real particles moved at random by up to this much in x and "
                           "y (beyond the paper's lattice)", lambda v: 0.0 <= v <= 0.3, "0 to 0.3")
     jitter_seed: int = spec(20161106, "", "seed of the jitter", lambda v: v >= 0, ">= 0")
@@ -133,7 +134,7 @@ class Routines:
     time_integration: bool = spec(True, "", "step 11: explicit Euler",
                         fixed=_LOOP)
     output: bool = spec(True, "", "step 12: snapshots (off: final.npz and summary.json only)")
-    accuracy: bool = spec(True, "", "step 13: steady-state test (off: the run goes to t_max)")
+    accuracy: bool = spec(True, "", "step 13: steady-state test (off: the run goes to t_end)")
     cspm: bool = spec(False, "", "CSPM correction of the Laplacian near the contour")
 
 
@@ -168,13 +169,13 @@ def check_case(case: Case) -> None:
         raise CaseError(f"{case.source}: numerics.search = 'direct' with {n} particles per side: "
                         f"the direct search tests every pair ({n**4 / 2:.2g} of them); allowed up "
                         f"to {DIRECT_SEARCH_MOST} per side, or search = 'grid'")
-    if case.numerics.t_max / case.numerics.dt > MOST_STEPS:
-        raise CaseError(f"{case.source}: numerics.t_max = {case.numerics.t_max!r}: "
-                        f"{case.numerics.t_max / case.numerics.dt:.3g} steps of dt = "
+    if case.numerics.t_end / case.numerics.dt > MOST_STEPS:
+        raise CaseError(f"{case.source}: numerics.t_end = {case.numerics.t_end!r}: "
+                        f"{case.numerics.t_end / case.numerics.dt:.3g} steps of dt = "
                         f"{case.numerics.dt!r} s; allowed at most {MOST_STEPS:.0e} steps")
-    if case.numerics.dt > case.numerics.t_max:
+    if case.numerics.dt > case.numerics.t_end:
         raise CaseError(f"{case.source}: numerics.dt = {case.numerics.dt!r}: allowed at most "
-                        f"numerics.t_max = {case.numerics.t_max!r}")
+                        f"numerics.t_end = {case.numerics.t_end!r}")
 
 
 
@@ -353,7 +354,7 @@ def build_operator(case: Case, plate: Plate) -> Operator:
                                                       start=lists.start,
                                                       neighbour=lists.neighbour, w=w)
         check("consistent_laplacian_weights", status, "a support too thin for a quadratic fit")
-    if case.routines.cspm or num.laplacian == "cspm":  # kernel-truncation correction
+    if case.routines.cspm:  # kernel-truncation correction (Chen et al. 1999)
         c, status = core.cspm_laplacian_weights(x=plate.x.T, v=plate.volume, start=lists.start,
                                                 neighbour=lists.neighbour, f=f, c=c)
         check("cspm_laplacian_weights", status, "a particle has too few neighbours for CSPM")
@@ -399,7 +400,7 @@ class PlateRun:
     energy equation, 11 the explicit Euler step and 13 the steady-state test.
     """
 
-    stop_reason = "t_max"
+    stop_reason = "t_end"
 
     def __init__(self, case: Case) -> None:
         self.case, num = case, case.numerics
@@ -412,10 +413,10 @@ class PlateRun:
         if not np.shares_memory(probe, self.t_real):
             raise RuntimeError("explicit_euler worked on a copy: the update would be lost")
         self.step, self.t, self.change, self.first_change = 0, 0.0, math.inf, math.inf
-        self.max_steps = int(math.ceil(num.t_max / num.dt - 1e-9))
+        self.max_steps = int(math.ceil(num.t_end / num.dt - 1e-9))
         self.stopped_by = self.stop_reason
         self.record_at_ends = False
-        self.t_stop, self.record_every, self.check_every = num.t_max, RECORD_EVERY, 0
+        self.t_stop, self.record_every, self.check_every = num.t_end, RECORD_EVERY, 0
 
     @property
     def kind(self) -> NDArray:
@@ -503,7 +504,7 @@ class PlateRun:
     def progress(self) -> tuple[str, float | None]:
         """How far the run is: in time, or on a log scale from the first change down to eps."""
         eps, num = self.case.numerics.steady_tolerance, self.case.numerics
-        frac = self.t / num.t_max
+        frac = self.t / num.t_end
         if self.case.routines.accuracy and self.first_change > eps and \
                 0 < self.change < math.inf:
             frac = max(frac, math.log(self.first_change / self.change)
@@ -574,13 +575,17 @@ class HeatPlate:
     name = "heat_diffusion"
     paper_figure = "Fig. 10"
     sections = SECTIONS
+    renamed = (Renamed("numerics.t_max", "numerics.t_end"),
+               Renamed("numerics.laplacian", "routines.cspm", lambda value, section: True,
+                       value="cspm"))
+    """Old spellings a case file may still use (README lists them)."""
 
     def check(self, case: Case) -> None:
         check_case(case)
 
     def short(self, case: Case, steps: int) -> Case:
         n = case.numerics
-        return case.with_(t_max=min(n.t_max, steps * n.dt))
+        return case.with_(t_end=min(n.t_end, steps * n.dt))
 
     def start(self, case: Case) -> PlateRun:
         return PlateRun(case)

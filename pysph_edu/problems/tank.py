@@ -30,6 +30,7 @@ from ..case import (
     Case,
     CaseError,
     CaseInfo,
+    Renamed,
     length,
     non_negative,
     positive,
@@ -37,7 +38,7 @@ from ..case import (
 )
 from ..errors import BlowUp, RunFolderError
 from ..integrators import INTEGRATORS, FluidArrays
-from ..kernels import KERNEL_ALIASES, interpolate, kernel, pair_kernels, support_factor
+from ..kernels import interpolate, kernel, kernel_name, pair_kernels, support_factor
 from ..output import frames_from
 from ..progress import StageClock
 from ..search import SEARCH_METHODS, PairBuffer, pair_list
@@ -78,9 +79,11 @@ class FluidPhysics:
 @dataclass(frozen=True)
 class FluidNumerics:
     kernel: str = spec("cubic_spline", "", "smoothing function W (Section 3)",
-                        choices=tuple(KERNEL_IDS) + tuple(KERNEL_ALIASES))
-    h_factor: float = spec(1.3, "dx", "smoothing length h in particle spacings",
-                            lambda v: 0.5 <= v <= 3.0, "0.5 to 3")
+                        choices=tuple(KERNEL_IDS))
+    support_radius: float = spec(2.6, "dx", "radius kh of the influence domain; the smoothing "
+                                 "length is h = kh / k (k = 2 for the cubic spline and "
+                                 "Wendland's kernel)", lambda v: 1.0 <= v <= 10.0,
+                                 "1 to 10 (in particle spacings)")
     integrator: str = spec("leapfrog", "", "time integration (step 11)",
                             choices=("leapfrog", "predictor_corrector"))
     courant: float = spec(0.2, "", "Courant number of the acoustic limit",
@@ -184,6 +187,21 @@ SECTIONS: dict[str, type] = {
 """The sections of a tank's case file."""
 
 
+def h_factor(numerics: Any) -> float:
+    """The smoothing length h in particle spacings: the support radius kh over the kernel's k."""
+    return numerics.support_radius / support_factor(numerics.kernel)
+
+
+def _support_from_h(value: Any, section: Any) -> Any:
+    """The support radius kh of an old ``h_factor`` (h in dx), with the section's kernel."""
+    try:
+        k = support_factor(kernel_name(section.get("kernel", FluidNumerics.kernel)))
+    except (ValueError, TypeError):  # the kernel's own check names it
+        k = support_factor(FluidNumerics.kernel)
+    return value * k if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else value
+
+
 def sound_speed(case: Case) -> float:
     """c0 of Eq. (8): ten times (sound_speed_factor) the free-fall speed sqrt(2 g H) of the
     column (Monaghan 1994), or the factor itself in m/s without gravity."""
@@ -196,7 +214,7 @@ def sound_speed(case: Case) -> float:
 def acoustic_dt(case: Case) -> float:
     """The CFL step of a fluid at rest, courant h / c0: the largest stable fixed_dt."""
     n = case.numerics
-    return n.courant * n.h_factor * case.geometry.dx / sound_speed(case)
+    return n.courant * h_factor(n) * case.geometry.dx / sound_speed(case)
 
 
 def check_tank(case: Case) -> None:
@@ -234,25 +252,24 @@ def check_tank(case: Case) -> None:
     if n_fluid > 2_000_000:
         raise CaseError(f"{src}: geometry.dx = {g.dx!r}: {n_fluid} fluid particles; allowed at "
                         "most 2,000,000")
-    layers = math.ceil(support_factor(n.kernel) * n.h_factor)  # type II: what the support reaches
+    layers = math.ceil(support_factor(n.kernel) * h_factor(n))  # type II: what the support reaches
     n_wall = layers * (2 * g.tank_height + g.tank_width) / g.dx + 4 * layers**2
     if n_wall > 2_000_000:
         raise CaseError(f"{src}: geometry.dx = {g.dx!r}: walls of {g.tank_width!r} x "
                         f"{g.tank_height!r} m would hold about {n_wall:.3g} particles; allowed at "
                         "most 2,000,000")
     # Section 3 (Liu & Liu 2003): at least 21 particles in a 2D support, itself included
-    k = support_factor(n.kernel)
 
-    def in_support(h_factor: float) -> int:
-        radius2 = (k * h_factor) ** 2
+    def in_support(support_radius: float) -> int:
+        radius2 = support_radius ** 2
         return sum(1 for i in range(-25, 26) for j in range(-25, 26) if i * i + j * j < radius2)
 
-    if in_support(n.h_factor) < 21:
-        smallest = next(f / 100 for f in range(50, 301) if in_support(f / 100) >= 21)
-        raise CaseError(f"{src}: numerics.h_factor = {n.h_factor!r}: with the {n.kernel} kernel "
-                        f"the support holds {in_support(n.h_factor)} particles of the initial "
-                        f"lattice; the paper asks for at least 21 in 2D: allowed h_factor >= "
-                        f"{smallest:.2f}")
+    if in_support(n.support_radius) < 21:
+        smallest = next(f / 100 for f in range(100, 1001) if in_support(f / 100) >= 21)
+        raise CaseError(f"{src}: numerics.support_radius = {n.support_radius!r}: the support "
+                        f"holds {in_support(n.support_radius)} particles of the initial "
+                        f"lattice; the paper asks for at least 21 in 2D: allowed support_radius "
+                        f">= {smallest:.2f} (in dx)")
     if case.routines.density_diffusion and n.density != "continuity":
         raise CaseError(f"{src}: routines.density_diffusion = true with numerics.density = "
                         f"{n.density!r}: the diffusion term is part of the continuity equation; "
@@ -319,7 +336,7 @@ class Constants:
 def constants(case: Case, dx: float) -> Constants:
     """Smoothing length, sound speed, Tait stiffness (Eq. 8) and the rest."""
     g, p, n = case.geometry, case.physics, case.numerics
-    h = n.h_factor * dx
+    h = h_factor(n) * dx
     c0 = sound_speed(case)
     b = float(core.tait_b(rho0=p.rho0, c0=c0, gamma=p.gamma))
     # with the modified pressure the hydrostatic part, and gravity with it, is taken out;
@@ -683,7 +700,7 @@ def centreline_profile(case: Case, tank: Tank) -> tuple[NDArray, NDArray]:
     geo, nf = case.geometry, tank.n_fluid
     y = (np.arange(PROFILE_POINTS) + 0.5) * geo.column_height / PROFILE_POINTS
     points = np.column_stack([np.full_like(y, 0.5 * geo.tank_width), y])
-    p, _ = interpolate(case.numerics.kernel, case.numerics.h_factor * tank.dx, points,
+    p, _ = interpolate(case.numerics.kernel, h_factor(case.numerics) * tank.dx, points,
                        tank.x[:nf], tank.m[:nf], tank.rho[:nf], absolute_pressure(case, tank))
     return y, p
 
@@ -938,6 +955,8 @@ class TankProblem:
     name = "tank"
     paper_figure = "Fig. 8"
     sections = SECTIONS
+    renamed = (Renamed("numerics.h_factor", "numerics.support_radius", _support_from_h),)
+    """Old spellings a case file may still use (README lists them)."""
     hydrostatic = False
     """Whether the histories follow the pressure's distance from rho0 g (H - y)."""
 

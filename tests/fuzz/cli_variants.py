@@ -22,7 +22,7 @@ import numpy as np
 HOSTILE = ["nan", "inf", "-inf", "1e308", "-1", "0", "'text'", "[1, 2]", "true"]
 
 TINY = {
-    "heat_plate": ["particles_per_side=8", "t_max=0.05"],
+    "heat_plate": ["particles_per_side=8", "t_end=0.05"],
     "still_tank": ["dx=0.05", "t_end=0.03"],
     "still_tank_eos": ["dx=0.05", "t_end=0.03"],
     "dam_break": ["dx=0.0365", "t_end=0.03"],
@@ -33,7 +33,7 @@ FLUID_KEYS: dict[str, list[str]] = {
     "dx": ["0.05", "0.1", "0.0365", "1e-9", "1e300"],
     "t_end": ["0.01", "0.04", "1e-9", "1e308"],
     "kernel": ["cubic_spline", "lucy", "quintic_spline", "wendland", "nope", "3"],
-    "h_factor": ["0.4", "1.0", "1.3", "2.0", "3.5", "1e9"],
+    "support_radius": ["0.8", "2.0", "2.6", "4.0", "7.0", "1e9"],
     "courant": ["0.05", "0.5", "1.0", "2.0"],
     "av_alpha": ["0.0", "0.02", "1.0", "10.0", "1e6"],
     "av_beta": ["0.0", "2.0", "1e9"],
@@ -79,7 +79,7 @@ FLUID_KEYS: dict[str, list[str]] = {
 
 HEAT_KEYS: dict[str, list[str]] = {
     "particles_per_side": ["4", "6", "12", "3", "1000000", "2.5"],
-    "t_max": ["0.01", "0.05", "1e308"],
+    "t_end": ["0.01", "0.05", "1e308"],
     "dt": ["1e-5", "1e-4", "0.01", "1e-12"],
     "steady_tolerance": ["1e-6", "1.0", "1e-300"],
     "support_radius": ["2.5", "2.0", "4.0", "100.0"],
