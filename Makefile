@@ -10,8 +10,8 @@ BIN := $(VENV)/bin
 OUT ?= out
 
 CHECKED ?= .venv-checked
-UNIT_TESTS := test_kernels.py test_search.py test_operators.py test_fluid_units.py \
-	test_reference.py test_properties.py
+UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operators.py \
+	fortran/test_fluid_units.py problems/test_reference.py test_properties.py
 
 .PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
 
@@ -60,7 +60,7 @@ bench: setup
 
 bench-peer: setup
 	$(BIN)/python benchmarks/bench_peer.py --venv .venv-pysph
-	$(BIN)/python -m pytest -q -s tests/test_export_pysph.py
+	$(BIN)/python -m pytest -q -s tests/cli/test_export_pysph.py
 
 lint: setup
 	$(BIN)/python -m pip install -q ruff && $(BIN)/ruff check .

@@ -36,7 +36,7 @@ from .study import (
     laplacian_study,
     mean_error_falls,
     plot_laplacian_study,
-    require_plate,
+    require_study,
     run_many,
     write_csv,
 )
@@ -263,8 +263,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         print(laplacian_table(rows))
         print(f"figure: {plot_laplacian_study(rows, out / 'laplacian.png')}")
         return 0
-    require_plate(load_case(args.case, _overrides(args.set)), f"study {args.kind} --case "
-                  f"{args.case}")
+    require_study(load_case(args.case, _overrides(args.set)), args.kind,
+                  f"study {args.kind} --case {args.case}")
     try:
         sizes = [int(s) for s in args.sizes.split(",")]
     except ValueError:

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 from .case import Case, CaseError
 from .kernels import support_factor
 from .output import package_version, write_text
-from .problems.tank import TankProblem, constants, h_factor
 
 PYSPH_KERNELS = {"cubic_spline": "CubicSpline", "wendland_quintic": "WendlandQuintic",
                  "quintic_spline": "QuinticSpline"}
@@ -104,9 +104,6 @@ case's."""
 def check_exportable(case: Case) -> None:
     """Refuse, in one line, a case that PySPH's WCSPH scheme cannot reproduce."""
     n, src = case.numerics, case.source
-    if not isinstance(case.problem, TankProblem):  # PySPH's WCSPH: a tank's water
-        raise CaseError(f"{src}: export --to pysph: the {case.case.problem} problem is not "
-                        f"supported; supported: {SUPPORTED}")
     if n.pressure != "full":
         raise CaseError(f"{src}: export --to pysph: numerics.pressure = {n.pressure!r}: PySPH "
                         "has no modified pressure; supported: 'full' (still_tank_eos)")
@@ -118,15 +115,16 @@ def check_exportable(case: Case) -> None:
                         + ", ".join(PYSPH_KERNELS))
 
 
-def pysph_application(case: Case) -> str:
-    """The text of the PySPH file for ``case``."""
+def pysph_application(case: Case, cst: Any) -> str:
+    """The text of the PySPH file for a tank's ``case``, with its constants ``cst`` (h, c0, B:
+    :func:`pysph_edu.problems.tank.constants`)."""
     check_exportable(case)
     g, p, n, r = case.geometry, case.physics, case.numerics, case.routines
-    cst = constants(case, g.dx)
     step = case.output.interval  # the front's history: a snapshot every output.interval
     times = [round(k * step, 12) for k in range(int(n.t_end / step) + 1)]
+    hdx = n.support_radius / support_factor(n.kernel)  # h in dx
     values = {
-        "DX": g.dx, "HDX": h_factor(n), "H": cst.h, "RHO0": p.rho0, "C0": cst.c0,
+        "DX": g.dx, "HDX": hdx, "H": cst.h, "RHO0": p.rho0, "C0": cst.c0,
         "GAMMA": p.gamma, "B": cst.b, "ALPHA": n.av_alpha if r.artificial_viscosity else 0.0,
         "BETA": n.av_beta if r.artificial_viscosity else 0.0,
         "G": p.gravity if r.external_forces else 0.0, "NU": p.viscosity,
@@ -153,7 +151,7 @@ connected water, dx/2 beyond the last particle), is written to <output dir>/fron
 
 The same as pysph-edu: the geometry, the lattice of the column (particles at
 ((i + 1/2) dx, (j + 1/2) dx), hydrostatic density by the inverse of Eq. (8)), dx, the
-{n.kernel} kernel and h = {h_factor(n)} dx, rho0, c0, gamma, the artificial viscosity
+{n.kernel} kernel and h = {hdx} dx, rho0, c0, gamma, the artificial viscosity
 (alpha = {values["ALPHA"]}, beta = {values["BETA"]}) and gravity.
 
 What differs (PySPH's WCSPH scheme is the closest it has):
@@ -186,8 +184,8 @@ def _docstring(text: str) -> str:
 
 
 def math_layers(case: Case) -> int:
-    """Wall layers of a type II tank: as many as the support reaches (fluid.build_tank)."""
-    return math.ceil(support_factor(case.numerics.kernel) * h_factor(case.numerics) - 1e-9)
+    """Wall layers of a type II tank: as many as the support reaches (tank.build_tank)."""
+    return math.ceil(case.numerics.support_radius - 1e-9)
 
 
 def export(case: Case, to: str, path: str | Path, overwrite: bool = False) -> Path:
@@ -206,6 +204,9 @@ def export(case: Case, to: str, path: str | Path, overwrite: bool = False) -> Pa
     if path.exists() and not overwrite:
         raise CaseError(f"export: {path} exists; give another file, or --overwrite to "
                         "replace it")
-    text = pysph_application(case)
+    if to not in getattr(case.problem, "exports", ()):  # a problem that can be carried over
+        raise CaseError(f"{case.source}: export --to {to}: the {case.case.problem} problem is "
+                        f"not supported; supported: {SUPPORTED}")
+    text = case.problem.export_text(case, to)
     write_text(path, text)
     return path

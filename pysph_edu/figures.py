@@ -17,13 +17,12 @@ from typing import Any
 import numpy as np
 from matplotlib.patches import Circle, Rectangle
 
-from ._fortran import core
+from ._fortran import KIND_REAL, core
 from .driver import run_or_stop
 from .explain import plot_flowchart
 from .kernels import KERNEL_IDS, KERNEL_TITLES, kernel, support_factor
 from .plotting import plot_convergence, save_figure, subplots
 from .problems import load_case
-from .problems.tank import build_tank, h_factor
 from .progress import bar_wanted, say
 from .report import print_summary, reference_line
 from .results import figures as draw_figures
@@ -46,10 +45,10 @@ def _caption(name: str, text: str) -> None:
 def fig2_influence_domain(out: Path) -> Path:
     """Fig. 2: a particle, its influence domain of radius kh and its neighbours."""
     case = load_case("dam_break")
-    tank = build_tank(case)
-    x = tank.x[: tank.n_fluid]
-    h = h_factor(case.numerics) * case.geometry.dx
-    r_cut = support_factor(case.numerics.kernel) * h
+    start = case.problem.start(case).snapshot()  # steps 1 and 2: the particles at t = 0
+    x = start["x"][start["kind"] == KIND_REAL]
+    r_cut = case.numerics.support_radius * case.geometry.dx  # kh
+    h = r_cut / support_factor(case.numerics.kernel)
     i, j = find_pairs(x, r_cut, "grid")
     a = int(np.argmin(np.sum((x - [0.07, 0.15]) ** 2, axis=1)))
     nb = np.concatenate([j[i == a], i[j == a]])

@@ -17,7 +17,6 @@ from .case import Case
 from .errors import CaseError, Interrupted, RunsFailed
 from .kernels import KERNEL_IDS, support_factor
 from .plotting import save_figure, subplots
-from .problems.heat_plate import HeatPlate
 from .progress import clock, deferred_interrupt, say
 from .search import neighbour_lists, pair_list
 from .sweep import LocalEngine, run_variant
@@ -37,12 +36,12 @@ COLUMNS = ("label", "kernel", "particles_per_side", "boundary", "cspm", "steps",
            "wall_time_s")
 
 
-def require_plate(case: Case, what: str) -> None:
-    """The studies are the heat plate's: one line for a case of another problem."""
-    if not isinstance(case.problem, HeatPlate):
-        raise CaseError(f"{what}: the studies are the heat plate's (problem heat_diffusion), "
-                        f"not {case.case.problem}'s; allowed: a heat-plate case such as "
-                        "heat_plate")
+def require_study(case: Case, kind: str, what: str) -> None:
+    """A study is one that the case's problem has (``problem.studies``); one line if not."""
+    if kind not in getattr(case.problem, "studies", ()):
+        raise CaseError(f"{what}: the {kind} study is the heat plate's (problem "
+                        f"heat_diffusion), not {case.case.problem}'s; allowed: a heat-plate case "
+                        "such as heat_plate")
 
 
 def _study_row(label: str, row: dict[str, Any]) -> dict[str, Any] | None:

@@ -5,7 +5,7 @@
     python scripts/golden.py --against REV   the same, against the Python of a git revision
                                               run here with this build's compiled core
 
-A refactoring of the orchestrator must leave these untouched; ``tests/test_golden.py`` runs
+A refactoring of the orchestrator must leave these untouched; ``tests/problems/test_golden.py`` runs
 the same four cases and compares. When the physics changes on purpose, write the file again
 and say so in the commit.
 """

@@ -24,6 +24,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("references and comparisons", ("reference",)),
     ("the time integrators", ("integrators",)),
     ("the paper's figures, a library", ("plotting",)),
+    ("a tank's case carried over to a research code", ("export",)),
     ("the Problem protocol", ("problems.base",)),
     ("the problems: set-up, one step, the checks, reference, figures",
      ("problems.heat_plate", "problems.tank")),
@@ -34,7 +35,6 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("a saved run read back and drawn", ("results",)),
     ("sweeps: variants of a case on processes or Dask", ("sweep",)),
     ("the plate's studies, sweeps with their own tables", ("study",)),
-    ("a case carried over to a research code", ("export",)),
     ("what a run prints", ("report",)),
     ("the paper's figure book", ("figures",)),
     ("the command line", ("cli",)),
@@ -107,8 +107,8 @@ def test_the_walk_sees_imports_inside_functions(tmp_path: Path) -> None:
 
 
 def test_the_walk_sees_imports_of_the_problems() -> None:
-    assert {"problems.__init__", "problems.tank"} <= _imports(PACKAGE / "export.py") | \
-        _imports(PACKAGE / "figures.py")
+    assert {"problems.__init__"} <= _imports(PACKAGE / "cli.py")
+    assert {"export", "case"} <= _imports(PACKAGE / "problems" / "tank.py")
     assert {"case", "problems.base"} <= _imports(PACKAGE / "problems" / "heat_plate.py")
 
 
@@ -136,6 +136,13 @@ def _compared_names(path: Path, names: set[str]) -> list[str]:
 @pytest.mark.parametrize("path", [p for p in SOURCES if p.parent == PACKAGE], ids=_name)
 def test_outside_the_problems_no_module_compares_a_problem_name(path: Path) -> None:
     assert not _compared_names(path, _problem_names())
+
+
+@pytest.mark.parametrize("path", [p for p in SOURCES if p.parent == PACKAGE], ids=_name)
+def test_outside_the_problems_no_module_imports_one(path: Path) -> None:
+    """The registry and the protocol are all the rest of the package sees of a problem."""
+    assert not {m for m in _imports(path) if m.startswith("problems.")} - \
+        {"problems.__init__", "problems.base"}
 
 
 def test_the_name_test_sees_a_comparison(tmp_path: Path) -> None:

@@ -579,6 +579,8 @@ class HeatPlate:
                Renamed("numerics.laplacian", "routines.cspm", lambda value, section: True,
                        value="cspm"))
     """Old spellings a case file may still use (README lists them)."""
+    studies = ("convergence", "boundaries")
+    """The studies of several runs this problem has (``pysph-edu study``)."""
 
     def check(self, case: Case) -> None:
         check_case(case)

@@ -37,6 +37,7 @@ from ..case import (
     spec,
 )
 from ..errors import BlowUp, RunFolderError
+from ..export import pysph_application
 from ..integrators import INTEGRATORS, FluidArrays
 from ..kernels import interpolate, kernel, kernel_name, pair_kernels, support_factor
 from ..output import frames_from
@@ -991,6 +992,13 @@ class TankProblem:
     def reference(self, case: Case, tank: Tank, history: dict[str, NDArray]) -> dict[str, Any]:
         """The figures against the problem's reference, for ``summary.json``."""
         return {}
+
+    exports = ("pysph",)
+    """The research codes a tank's case can be written for (``pysph-edu export``)."""
+
+    def export_text(self, case: Case, to: str) -> str:
+        """The case as a ``to`` application (PySPH 1.0b2's WCSPH scheme)."""
+        return pysph_application(case, constants(case, case.geometry.dx))
 
     def report_lines(self, summary: dict[str, Any]) -> list[str]:
         """The first lines of every tank's report: the set-up and what left the tank."""

@@ -447,7 +447,7 @@ def test_ctrl_c_while_figures_are_drawn_says_the_run_is_complete(tmp_path: Path,
 
 
 def test_the_exit_code_table_is_the_one_in_readme_and_help() -> None:
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     helptext = " ".join(cli("--help").stdout.split())
     for code, text in EXIT_CODES:
         assert f"| {code} | {text} |" in readme, code

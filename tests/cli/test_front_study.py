@@ -10,7 +10,7 @@ import pytest
 
 from pysph_edu import load_case
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 import front_study  # noqa: E402  (a script, not part of the package)
 
 

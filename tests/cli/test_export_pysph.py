@@ -13,7 +13,7 @@ import pytest
 
 import pysph_edu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 PEER = ROOT / ".venv-pysph" / "bin" / "python"
 SETTINGS = {"dx": 0.009125, "t_end": 0.2}  # a/16, the column in its first 0.2 s
 
