@@ -15,7 +15,9 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import hashlib
+import importlib
 import importlib.util
+import pkgutil
 import sys
 import tomllib
 from collections.abc import Mapping
@@ -33,14 +35,24 @@ from ..case import (
     set_overrides,
 )
 from .base import Problem, Report, Run, RunBase
-from .dam_break import DamBreak
-from .heat_plate import HeatPlate
-from .still_tank import StillTank
 
 __all__ = ["BUNDLED", "Problem", "Report", "Run", "RunBase", "case_from_dict", "find_problem",
            "load_case", "schema_markdown"]
 
-BUNDLED: dict[str, Problem] = {p.name: p for p in (HeatPlate(), StillTank(), DamBreak())}
+
+
+def _bundled() -> dict[str, Problem]:
+    """Every module of this package that defines ``PROBLEM``, by the problem's name: a new
+    problem is its module alone."""
+    found: dict[str, Problem] = {}
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        problem = getattr(importlib.import_module(f"{__name__}.{info.name}"), "PROBLEM", None)
+        if problem is not None:
+            found[problem.name] = problem
+    return found
+
+
+BUNDLED: dict[str, Problem] = _bundled()
 """The problems shipped with the package, by the name a case file gives them."""
 
 DEFAULT_PROBLEM = "heat_diffusion"

@@ -84,3 +84,7 @@ class DamBreak(TankProblem):
             text += f", height max {100 * s['height_error_max']:.1f} %"
         lines.append(self.speed_line(s))
         return Report("Martin & Moyce", text, lines)
+
+
+PROBLEM = DamBreak()
+"""The dam break, as the registry (:mod:`pysph_edu.problems`) finds it."""

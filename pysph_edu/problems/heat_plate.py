@@ -628,3 +628,7 @@ class HeatPlate:
         return Report("series solution", f"max {s['max_abs_error']:.3f} degC, mean "
                       f"{s['mean_abs_error']:.4f} degC, stop {s['t_end']:.3f} s", lines)
 
+
+
+PROBLEM = HeatPlate()
+"""The plate, as the registry (:mod:`pysph_edu.problems`) finds it."""

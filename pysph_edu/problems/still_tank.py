@@ -64,3 +64,7 @@ class StillTank(TankProblem):
         return Report("hydrostatic", f"rms {100 * s['pressure_rms_error']:.2f} %, max "
                       f"{100 * s['pressure_max_error']:.2f} % of rho0gH, moved "
                       f"{s['max_displacement_dx']:.2g} dx", lines)
+
+
+PROBLEM = StillTank()
+"""The still tank, as the registry (:mod:`pysph_edu.problems`) finds it."""

@@ -74,3 +74,31 @@ def test_a_resumed_run_keeps_the_record_of_what_ran_before(tmp_path: Path) -> No
     resumed = pysph_edu.run(case, out_dir=tmp_path, resume=True).summary["routines_called"]
     whole = pysph_edu.run(case, out_dir=tmp_path / "whole").summary["routines_called"]
     assert resumed == whole
+
+
+@pytest.mark.parametrize(("name", "changes"), VARIANTS[:4] + [
+    ("dam_break", {"integrator": "predictor_corrector"}), ("dam_break", {"boundary": "type1"})])
+def test_every_routine_of_a_flowchart_box_is_explainable(name: str, changes: dict) -> None:
+    """The flowchart's boxes print the record: each name in it is a routine `explain` shows
+    in full (a Fortran routine, or a Python one: set-up, integrator, momentum balance, output,
+    checks), never 'no routine of that name'."""
+    from pysph_edu import explain
+
+    for row in explained(name, {**SMALL[name], **changes}):
+        if row["stage"] == "not an equation":  # the facade's helpers: no box of Fig. 8
+            continue
+        found = [r for r in explain.find(row["routine"]) if r.name == row["routine"]]
+        assert found, row
+        assert row["routine"] in explain.describe(found[0])
+
+
+def test_the_momentum_balance_is_eq_10_in_the_record_and_in_explain() -> None:
+    from pysph_edu import explain
+
+    rows = explained("dam_break", SMALL["dam_break"])
+    assert {"routine": "momentum_balance", "stage": "momentum_equation"} in rows
+    routine = next(r for r in explain.find("eq10") if r.name == "momentum_balance")
+    text = explain.describe(routine)
+    assert "Eq. (10)" in text and "add_gravity" in text and "cases that call it: dam_break" in text
+    plate = {r["routine"] for r in explained("heat_plate", SMALL["heat_plate"])}
+    assert "momentum_balance" not in plate  # the plate has no flow
