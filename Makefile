@@ -54,6 +54,8 @@ front-study: setup
 
 bench: setup
 	$(BIN)/python benchmarks/bench_heat.py
+	$(BIN)/python -m pip install -q --disable-pip-version-check scipy
+	$(BIN)/python benchmarks/bench_heat_scipy.py
 	$(BIN)/python benchmarks/bench_fluid.py
 	$(BIN)/python benchmarks/bench_search.py --out $(OUT)/bench
 	$(BIN)/python benchmarks/bench_memory.py

@@ -37,6 +37,7 @@ module sph_facade
   use sph_corrections, only: core_cspm_laplacian_weights => cspm_laplacian_weights, &
                              core_consistent_laplacian_weights => consistent_laplacian_weights
   use sph_integration, only: core_explicit_euler => explicit_euler, &
+                             core_plate_time_steps => plate_time_steps, &
                              core_diffusion_dt_limit => diffusion_dt_limit, &
                              core_cfl_time_step => cfl_time_step
   use sph_accuracy, only: core_largest_change => largest_change
@@ -49,6 +50,7 @@ module sph_facade
   public :: mirror_temperature, laplacian_weights, laplacian, cspm_laplacian_weights
   public :: consistent_laplacian_weights
   public :: temperature_rate, diffusion_dt_limit, explicit_euler, largest_change
+  public :: plate_time_steps
   public :: tait_b, tait_pressure, tait_density, summation_density, shepard_density
   public :: continuity_rate, density_diffusion_rate, pressure_acceleration
   public :: cspm_gradient_matrices, pressure_acceleration_cspm, morris_viscosity
@@ -378,6 +380,36 @@ contains
     !f2py intent(in,out) :: q
     call core_explicit_euler(dt, rate, q)
   end subroutine explicit_euler
+
+  !> Up to n_steps steps of the heat plate's loop in one call
+  !> (sph_integration::plate_time_steps); with mirror_on = 0 no virtual particle is
+  !> mirrored (type I, or no boundary conditions) and the ghost arrays are not read.
+  subroutine plate_time_steps(n, t, n_real, n_ghost, mirror_on, mirror, t_wall, corner, n_rows, &
+                              start, n_entries, neighbour, c, alpha, dt, energy, steady, eps, &
+                              n_steps, steps, change, status)
+    integer, intent(in) :: n, n_real, n_ghost, mirror_on, n_rows, n_entries
+    real(dp), intent(in out) :: t(n)
+    !f2py intent(in,out) :: t
+    integer, intent(in) :: mirror(n_ghost), corner(n_ghost)
+    real(dp), intent(in) :: t_wall(n_ghost)
+    integer, intent(in) :: start(n_rows + 1), neighbour(n_entries)
+    real(dp), intent(in) :: c(n_entries), alpha, dt, eps
+    integer, intent(in) :: energy, steady, n_steps
+    integer, intent(out) :: steps, status
+    real(dp), intent(out) :: change
+    integer :: m
+    steps = 0
+    change = 0.0_dp
+    m = merge(n_ghost, 0, mirror_on /= 0)
+    status = rows_in(start, neighbour, n)
+    if (status == status_ok .and. (n_rows /= n_real .or. n_real + m > n .or. n_steps < 0)) &
+      status = status_bad_argument
+    if (status == status_ok .and. m > 0) status = indices_in(mirror, n_real)
+    if (status /= status_ok) return
+    call core_plate_time_steps(t, n_real, mirror(:m), t_wall(:m), corner(:m) /= 0, start, &
+                               neighbour, c, alpha, dt, energy /= 0, steady /= 0, eps, &
+                               n_steps, steps, change)
+  end subroutine plate_time_steps
 
   !> Largest change of the last step, dt max|rate| (sph_accuracy::largest_change).
   subroutine largest_change(n, dt, rate, change)

@@ -2,9 +2,12 @@
 module sph_integration
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite, ieee_value, ieee_quiet_nan
   use sph_kinds, only: dp
+  use sph_boundaries, only: mirror_temperature
+  use sph_energy, only: laplacian, temperature_rate
+  use sph_accuracy, only: largest_change
   implicit none
   private
-  public :: explicit_euler, diffusion_dt_limit, cfl_time_step
+  public :: explicit_euler, diffusion_dt_limit, cfl_time_step, plate_time_steps
 
   !> The safety factors of the viscous and body-force limits of the CFL step
   !> (Morris, Fox & Zhu 1997; Monaghan 1992)
@@ -22,6 +25,52 @@ contains
     real(dp), intent(inout) :: q(:)      !< the quantity advanced (same size as rate)
     q = q + dt * rate
   end subroutine explicit_euler
+
+  !> The heat plate's loop of Fig. 10 for up to n_steps steps in one call, each step as
+  !> the loop takes it one at a time: 2 the mirrored type II particles
+  !> (sph_boundaries::mirror_temperature), 9 the Laplacian of Eq. (13) and
+  !> dT/dt = alpha lap T (sph_energy), 11 the explicit Euler step
+  !> $T_a^{m+1} = T_a^m + \Delta t \, (dT_a/dt)^m$ and 13 the largest change
+  !> $\Delta t \max_a |dT_a/dt|$ (sph_accuracy). The same routines in the same order:
+  !> the temperatures after every step are those of one step per call, to the last bit.
+  !> It stops after a step whose change is at most eps (with `steady`) or is not finite.
+  pure subroutine plate_time_steps(t, n_real, mirror, t_wall, corner, start, neighbour, c, &
+                                   alpha, dt, energy, steady, eps, n_steps, steps, change)
+    real(dp), contiguous, intent(inout) :: t(:)      !< temperature: real, then virtual
+    integer, intent(in) :: n_real                    !< real particles (advanced in time)
+    integer, contiguous, intent(in) :: mirror(:)     !< real particle each ghost mirrors
+    real(dp), contiguous, intent(in) :: t_wall(:)    !< wall temperature behind each ghost
+    logical, contiguous, intent(in) :: corner(:)     !< ghost reflected through a corner
+    integer, contiguous, intent(in) :: start(:)      !< row offsets of the real particles
+    integer, contiguous, intent(in) :: neighbour(:)  !< neighbours, row after row
+    real(dp), contiguous, intent(in) :: c(:)         !< Laplacian weights c_ab (Eq. 13)
+    real(dp), intent(in) :: alpha, dt, eps           !< diffusivity, time step, steady test
+    logical, intent(in) :: energy, steady            !< routines.energy_equation, .accuracy
+    integer, intent(in) :: n_steps                   !< the most steps to take
+    integer, intent(out) :: steps                    !< the steps taken
+    real(dp), intent(out) :: change                  !< the last step's largest change
+    real(dp) :: lap(n_real), rate(n_real), ghosts(size(mirror))
+    integer :: k
+    steps = 0
+    change = 0.0_dp
+    do k = 1, n_steps
+      if (size(mirror) > 0) then                     ! 2 boundary conditions
+        call mirror_temperature(t(:n_real), mirror, t_wall, corner, ghosts)
+        t(n_real + 1:n_real + size(mirror)) = ghosts
+      end if
+      call laplacian(t, start, neighbour, c, lap)    ! 9 energy equation
+      if (energy) then
+        call temperature_rate(alpha, lap, rate)
+      else
+        rate = 0.0_dp
+      end if
+      call explicit_euler(dt, rate, t(:n_real))      ! 11 time integration
+      change = largest_change(dt, rate)              ! 13 accuracy
+      steps = k
+      if (.not. ieee_is_finite(change)) exit
+      if (steady .and. change <= eps) exit
+    end do
+  end subroutine plate_time_steps
 
   !> Largest stable time step of the explicit Euler scheme for
   !> dT/dt = alpha lap(T) with the Laplacian of Eq. (13) (the time-step setting

@@ -417,6 +417,8 @@ class PlateRun:
         self.stopped_by = self.stop_reason
         self.record_at_ends = False
         self.t_stop, self.record_every, self.check_every = num.t_end, RECORD_EVERY, 0
+        # f2py passes no empty array: without mirrored particles, one that is not read
+        self._no_ghosts = (np.ones(1, dtype=np.int32), np.zeros(1), np.zeros(1, dtype=np.int32))
 
     @property
     def kind(self) -> NDArray:
@@ -440,7 +442,41 @@ class PlateRun:
         return self.step >= self.max_steps or self.stopped_by == "accuracy"
 
     def advance(self, clock: StageClock) -> None:
-        """One step of Fig. 10 (the stages the plate switches on)."""
+        """Fig. 10's loop (the stages the plate switches on): the first step here, stage by
+        stage; then, in one call of ``plate_time_steps``, the steps up to the next record or
+        snapshot: the same routines in the same order, so the same temperatures to the last
+        bit, with one trip from Python per record instead of one per step."""
+        if self.step == 0:
+            self._first_step(clock)
+            return
+        every = self.case.output.every
+        n = min(self.record_every - self.step % self.record_every, every - self.step % every,
+                self.max_steps - self.step)
+        plate, op, r, num = self.plate, self.op, self.case.routines, self.case.numerics
+        mirror = num.boundary == "type2" and r.boundary_conditions and plate.mirror.size > 0
+        ghosts = (plate.mirror, plate.t_wall, plate.corner) if mirror else self._no_ghosts
+        out, steps, change, status = core.plate_time_steps(
+            t=self.temperature, n_real=plate.n_real, mirror_on=int(mirror), mirror=ghosts[0],
+            t_wall=ghosts[1], corner=ghosts[2], start=op.lists.start,
+            neighbour=op.lists.neighbour, c=op.c, alpha=self.case.physics.diffusivity, dt=num.dt,
+            energy=int(r.energy_equation), steady=int(r.accuracy), eps=num.steady_tolerance,
+            n_steps=n)
+        check("plate_time_steps", status)
+        if not np.shares_memory(out, self.temperature):
+            raise RuntimeError("plate_time_steps worked on a copy: the steps would be lost")
+        self.step += int(steps)
+        self.t = self.step * num.dt
+        self.change = float(change)
+        clock.lap("integration")  # 2, 9, 11 and 13 in one Fortran loop: one stage of time
+        if not math.isfinite(self.change):  # NaN or inf: never steady, and never right
+            raise BlowUp(f"non-finite temperature change at step {self.step}, "
+                         f"t = {self.t:.6g} s", self.step, self.t)
+        if r.accuracy and self.change <= num.steady_tolerance:
+            self.stopped_by = "accuracy"
+
+    def _first_step(self, clock: StageClock) -> None:
+        """The first step of Fig. 10, one stage at a time (and the steady test's check that
+        the plate did not start at its steady state by mistake)."""
         plate, op, r = self.plate, self.op, self.case.routines
         alpha, dt = self.case.physics.diffusivity, self.case.numerics.dt
         self.step += 1

@@ -253,7 +253,8 @@ def test_resume_reruns_a_variant_whose_sweep_file_changed(tmp_path: Path) -> Non
 def test_a_second_run_into_a_held_folder_is_refused_and_a_stale_lock_is_said(
         tmp_path: Path) -> None:
     out = tmp_path / "r"
-    first = started(["run", "heat_plate", "--set", "particles_per_side=30", "--no-figures",
+    first = started(["run", "heat_plate", "--set", "particles_per_side=30", "--set",
+                     "accuracy=false", "--set", "t_end=100", "--no-figures",
                      "--out", str(out)], (out / "run.lock").is_file)
     second = cli("run", "heat_plate", *PLATE, "--no-figures", "--out", str(out), "--overwrite")
     assert "another run" in one_line(second, 2)
@@ -417,7 +418,7 @@ def test_every_message_that_names_last_good_names_a_file_that_exists(tmp_path: P
                                            (signal.SIGINT, 130)])
 def test_each_signal_has_its_exit_code(tmp_path: Path, sig: int, code: int) -> None:
     out = tmp_path / "r"
-    proc = started(["run", "heat_plate", "--set", "particles_per_side=40", "--no-figures",
+    proc = started(["run", "heat_plate", "--set", "particles_per_side=50", "--no-figures",
                     "--out", str(out)], (out / "snapshots").is_dir)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
@@ -521,7 +522,7 @@ def test_a_full_disk_names_the_file(tmp_path: Path, monkeypatch) -> None:
 # ---------------------------------------------------------------- 15. kill -9 loses nothing
 
 def test_a_killed_run_resumes_from_its_timed_checkpoint_bit_for_bit(tmp_path: Path) -> None:
-    args = ["run", "heat_plate", "--set", "particles_per_side=30", "--no-figures"]
+    args = ["run", "heat_plate", "--set", "particles_per_side=50", "--no-figures"]
     whole = tmp_path / "whole"
     assert cli(*args, "--out", str(whole)).returncode == 0
     out = tmp_path / "killed"

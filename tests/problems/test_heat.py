@@ -93,3 +93,30 @@ def test_mean_error_falls_with_resolution_for_every_kernel_reduced() -> None:
     rows = run_many(convergence_jobs(load_case("heat_plate"), sizes=(16, 24, 32)), workers=2)
     assert len(rows) == 15
     assert all(mean_error_falls(rows).values()), rows
+
+
+class _StepByStep(heat.PlateRun):
+    """The plate one step per call, every stage from Python (the loop before it ran in
+    Fortran between two records)."""
+
+    def advance(self, clock) -> None:
+        self._first_step(clock)
+
+
+@pytest.mark.parametrize("changes", [{}, {"boundary": "type2"}, {"cspm": True},
+                                     {"boundary": "type2", "laplacian": "consistent"},
+                                     {"energy_equation": False, "accuracy": False},
+                                     {"boundary_conditions": False, "accuracy": False},
+                                     {"accuracy": False}])
+def test_the_fortran_loop_between_records_is_the_step_by_step_loop_to_the_last_bit(
+        changes: dict, monkeypatch) -> None:
+    case = load_case("heat_plate", {"particles_per_side": 12, "t_end": 0.05, "every": 250,
+                                    **changes})
+    fast = pysph_edu.run(case)
+    monkeypatch.setattr(case.problem, "start", lambda c: _StepByStep(c))
+    slow = pysph_edu.run(case)
+    assert fast.summary["steps"] == slow.summary["steps"] and fast.summary["steps"] > 300
+    assert fast.temperature.tobytes() == slow.temperature.tobytes()
+    assert fast.history.tobytes() == slow.history.tobytes()
+    assert fast.summary["stopped_by"] == slow.summary["stopped_by"]
+    assert "plate_time_steps" in {r["routine"] for r in fast.summary["routines_called"]}
