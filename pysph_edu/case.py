@@ -111,6 +111,12 @@ SECTION_NAMES = ("case", "geometry", "physics", "numerics", "output", "routines"
 MOST_STEPS = 10**9
 """The most time steps a run may ask for (t_end over the time step)."""
 
+FIXED_STARTS = "a run starts from the particles this step sets up"
+FIXED_PAIRS = "every SPH sum runs over the pairs this step finds"
+FIXED_LOOP = "the loop is the time integration: without it nothing would be a run"
+"""Why a [routines] flag that every problem keeps is not a switch (``spec(fixed=...)``): set-up,
+search and the loop; a problem states its own reasons for the others."""
+
 
 @dataclass(frozen=True)
 class Renamed:

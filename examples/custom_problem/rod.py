@@ -28,7 +28,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pysph_edu._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_II, check, core, note
-from pysph_edu.case import MOST_STEPS, Case, CaseInfo, positive, spec, temperature
+from pysph_edu.case import (
+    FIXED_LOOP,
+    FIXED_PAIRS,
+    FIXED_STARTS,
+    MOST_STEPS,
+    Case,
+    CaseInfo,
+    positive,
+    spec,
+    temperature,
+)
 from pysph_edu.errors import CaseError
 from pysph_edu.kernels import support_factor
 from pysph_edu.plotting import save_figure, subplots
@@ -79,17 +89,14 @@ class Output:
 
 @dataclass(frozen=True)
 class Routines:
-    initial_conditions: bool = spec(True, "", "step 1: the particles", fixed="a run starts "
-                                    "from the particles this step sets up")
+    initial_conditions: bool = spec(True, "", "step 1: the particles", fixed=FIXED_STARTS)
     boundary_conditions: bool = spec(True, "", "step 2: the mirrored ends (off: insulated "
                                      "cut ends)")
-    neighbour_search: bool = spec(True, "", "step 3: pair search", fixed="every SPH sum runs "
-                                  "over the pairs this step finds")
+    neighbour_search: bool = spec(True, "", "step 3: pair search", fixed=FIXED_PAIRS)
     kernel_definition: bool = spec(True, "", "step 5: kernel values", fixed="the Laplacian's "
                                    "weights are the kernel's")
     energy_equation: bool = spec(True, "", "step 9: dT/dt = alpha d2T/dx2")
-    time_integration: bool = spec(True, "", "step 11: explicit Euler", fixed="without it "
-                                  "nothing would be a run")
+    time_integration: bool = spec(True, "", "step 11: explicit Euler", fixed=FIXED_LOOP)
     output: bool = spec(True, "", "step 12: snapshots")
 
 

@@ -25,6 +25,9 @@ from numpy.typing import NDArray
 
 from .._fortran import KERNEL_IDS, KIND_REAL, KIND_VIRTUAL_I, KIND_VIRTUAL_II, check, core, note
 from ..case import (
+    FIXED_LOOP,
+    FIXED_PAIRS,
+    FIXED_STARTS,
     MOST_STEPS,
     OUTPUT_FORMATS,
     Case,
@@ -45,22 +48,21 @@ from ..progress import StageClock
 from ..search import SEARCH_METHODS, PairBuffer, pair_list
 from .base import Report
 
-# why a [routines] flag is not a switch of a tank (case.fixed_routines)
-_STARTS = "a run starts from the particles this step sets up"
-_LOOP = "the loop is the time integration: without it nothing would be a run"
-_PAIRS = "every SPH sum runs over the pairs this step finds"
+# why a [routines] flag is not a switch of a tank (case.fixed_routines;
+# those every problem keeps are case.FIXED_STARTS, FIXED_PAIRS, FIXED_LOOP)
 _KERNEL = "every SPH sum weighs its pairs by the kernel"
+
 
 @dataclass(frozen=True)
 class FluidGeometry:
     column_width: float = spec(0.146, "m", "width a of the water column", length,
-                                "1e-6 to 1e6")
+                               "1e-6 to 1e6")
     column_height: float = spec(0.292, "m", "height of the water column (2a)", length,
-                                 "1e-6 to 1e6")
+                                "1e-6 to 1e6")
     tank_width: float = spec(0.584, "m", "inner width of the tank (4a)", length,
-                              ">= column_width, up to 1e6")
+                             ">= column_width, up to 1e6")
     tank_height: float = spec(0.584, "m", "height of the side walls", length,
-                               ">= column_height, up to 1e6")
+                              ">= column_height, up to 1e6")
     dx: float = spec(0.146 / 32, "m", "initial particle spacing", length, "1e-6 to 1e6")
 
 
@@ -68,78 +70,78 @@ class FluidGeometry:
 class FluidPhysics:
     rho0: float = spec(1000.0, "kg/m^3", "density at rest", positive, "> 0")
     gravity: float = spec(9.81, "m/s^2", "magnitude of gravity, pointing down",
-                           lambda v: 0 <= v <= 1000.0, "0 to 1000")
+                          lambda v: 0 <= v <= 1000.0, "0 to 1000")
     viscosity: float = spec(1.0e-6, "m^2/s", "kinematic viscosity nu (Morris term)",
-                             non_negative, ">= 0")
+                            non_negative, ">= 0")
     sound_speed_factor: float = spec(10.0, "", "c0 = factor * sqrt(2 g column_height)",
-                                      lambda v: 1.0 <= v <= 100.0, "1 to 100")
+                                     lambda v: 1.0 <= v <= 100.0, "1 to 100")
     gamma: float = spec(7.0, "", "exponent of the Tait equation (Eq. 8)",
-                         lambda v: 1.0 <= v <= 10.0, "1 to 10")
+                        lambda v: 1.0 <= v <= 10.0, "1 to 10")
 
 
 @dataclass(frozen=True)
 class FluidNumerics:
     kernel: str = spec("cubic_spline", "", "smoothing function W (Section 3)",
-                        choices=tuple(KERNEL_IDS))
+                       choices=tuple(KERNEL_IDS))
     support_radius: float = spec(2.6, "dx", "radius kh of the influence domain; the smoothing "
                                  "length is h = kh / k (k = 2 for the cubic spline and "
                                  "Wendland's kernel)", lambda v: 1.0 <= v <= 10.0,
                                  "1 to 10 (in particle spacings)")
     integrator: str = spec("leapfrog", "", "time integration (step 11)",
-                            choices=("leapfrog", "predictor_corrector"))
+                           choices=("leapfrog", "predictor_corrector"))
     courant: float = spec(0.2, "", "Courant number of the acoustic limit",
-                           lambda v: 0.0 < v <= 1.0, "0 < C <= 1")
+                          lambda v: 0.0 < v <= 1.0, "0 < C <= 1")
     t_end: float = spec(1.0, "s", "simulated time at the end of the run", positive, "> 0")
     boundary: str = spec("type2", "", "walls: type2 layers (Adami), type1 contour (Lennard-Jones)"
-                          " or reflection off planes", choices=("type2", "type1", "reflection"))
+                         " or reflection off planes", choices=("type2", "type1", "reflection"))
     wall: str = spec("free_slip", "", "type II walls: free slip (wall particles at rest) or "
-                      "no slip (mirrored velocity)", choices=("free_slip", "no_slip"))
+                     "no slip (mirrored velocity)", choices=("free_slip", "no_slip"))
     density: str = spec("continuity", "", "density by the continuity equation (Eq. 9) or by "
-                         "summation (Eq. 4)", choices=("continuity", "summation"))
+                        "summation (Eq. 4)", choices=("continuity", "summation"))
     pressure: str = spec("full", "", "full Tait pressure with gravity, or Batchelor's modified "
-                          "pressure (gravity absorbed)", choices=("full", "modified"))
+                         "pressure (gravity absorbed)", choices=("full", "modified"))
     av_alpha: float = spec(0.1, "", "alpha of Monaghan's artificial viscosity", non_negative,
-                            ">= 0")
-    av_beta: float = spec(0.0, "", "beta of Monaghan's artificial viscosity", non_negative,
                            ">= 0")
+    av_beta: float = spec(0.0, "", "beta of Monaghan's artificial viscosity", non_negative,
+                          ">= 0")
     contour: bool = spec(False, "", "type II walls: add type I virtual particles on the wall "
-                          "planes, every dx/2, that repel with the Lennard-Jones force (the two "
+                         "planes, every dx/2, that repel with the Lennard-Jones force (the two "
                           "types of Fig. 6 together, as Liu & Liu 2003 use them; type1 walls "
                           "are that line alone)")
     lj_strength: float = spec(5.0, "g H", "D of the Lennard-Jones wall force, in g column_height",
-                               positive, "> 0")
+                              positive, "> 0")
     lj_r0: float = spec(0.5, "dx", "cut-off r0 of the Lennard-Jones force",
-                         lambda v: 0.05 <= v <= 2.0, "0.05 to 2 (in dx)")
+                        lambda v: 0.05 <= v <= 2.0, "0.05 to 2 (in dx)")
     restitution: float = spec(1.0, "", "restitution e of reflections off the walls",
-                               lambda v: 0.0 <= v <= 1.0, "0 to 1")
+                              lambda v: 0.0 <= v <= 1.0, "0 to 1")
     wall_backstop: bool = spec(False, "", "with type1/type2 walls, reflect any particle that "
-                                "crosses a wall plane anyway (counted as wall_bounces); off in "
-                                "every bundled case, so that particles_outside can fail")
+                               "crosses a wall plane anyway (counted as wall_bounces); off in "
+                               "every bundled case, so that particles_outside can fail")
     diffusion_delta: float = spec(0.1, "", "delta of the density diffusion term "
-                                   "(routines.density_diffusion)", lambda v: 0.0 <= v <= 1.0,
-                                   "0 to 1")
+                                  "(routines.density_diffusion)", lambda v: 0.0 <= v <= 1.0,
+                                  "0 to 1")
     diffusion_form: str = spec("fourtakas", "", "density diffusion with the hydrostatic part "
-                                "taken out (Fourtakas et al. 2019) or the plain Molteni-Colagrossi "
-                                "term", choices=("fourtakas", "molteni_colagrossi"))
+                               "taken out (Fourtakas et al. 2019) or the plain Molteni-Colagrossi "
+                               "term", choices=("fourtakas", "molteni_colagrossi"))
     dt_floor: float = spec(1.0e-8, "s", "a time step below this stops the run", positive, "> 0")
     fixed_dt: float = spec(0.0, "s", "a fixed time step instead of the CFL one (0: CFL)",
-                            non_negative, ">= 0 (0 means the CFL condition), at most the "
-                            "acoustic limit courant h / c0")
+                           non_negative, ">= 0 (0 means the CFL condition), at most the "
+                           "acoustic limit courant h / c0")
     allow_unstable_dt: bool = spec(False, "", "accept a fixed_dt above the acoustic limit "
-                                    "(an experiment in instability)")
+                                   "(an experiment in instability)")
     max_density_deviation: float = spec(0.5, "", "|rho/rho0 - 1| above this stops the run",
-                                         lambda v: 0.0 < v <= 10.0, "0 < value <= 10")
+                                        lambda v: 0.0 < v <= 10.0, "0 < value <= 10")
     search: str = spec("grid", "", "neighbour search (Fig. 3), every step",
-                        choices=tuple(SEARCH_METHODS))
+                       choices=tuple(SEARCH_METHODS))
 
 
 @dataclass(frozen=True)
 class FluidOutput:
     interval: float = spec(0.05, "s", "simulated time between snapshots", positive, "> 0")
     figure_times: tuple = spec((0.0, 0.25, 0.5, 0.75, 1.0), "s",
-                                "times of the snapshots drawn in Fig. 12 / Fig. 14")
+                               "times of the snapshots drawn in Fig. 12 / Fig. 14")
     format: str = spec("npz", "", "snapshot files: npz, VTK XML (.vtu + .pvd) or both",
-                        choices=OUTPUT_FORMATS)
+                       choices=OUTPUT_FORMATS)
 
 
 @dataclass(frozen=True)
@@ -147,33 +149,33 @@ class FluidRoutines:
     """Which routines of the flowchart (Fig. 8) a fluid case switches on."""
 
     initial_conditions: bool = spec(True, "", "step 1: positions, velocities, densities",
-                                    fixed=_STARTS)
+                                    fixed=FIXED_STARTS)
     boundary_conditions: bool = spec(True, "", "step 2: the walls, of any type (off: no "
                                       "walls, the water falls out of the tank)")
     neighbour_search: bool = spec(True, "", "step 3: pair search, every step",
-                                    fixed=_PAIRS)
+                                  fixed=FIXED_PAIRS)
     pressure: bool = spec(True, "", "step 4: Tait equation of state (Eq. 8); off: P = 0 in "
-                           "the fluid, nothing resists compression")
+                          "the fluid, nothing resists compression")
     kernel_definition: bool = spec(True, "", "step 5: kernel values per pair",
-                                    fixed=_KERNEL)
+                                   fixed=_KERNEL)
     mass_conservation: bool = spec(True, "", "step 6: density (Eq. 4 or 9, with its "
                                     "diffusion); off: the density, so P, never changes")
     density_diffusion: bool = spec(False, "", "step 6: delta-SPH density diffusion in Eq. (9)")
     surface_forces: bool = spec(True, "", "step 7: pressure gradient (Eq. 6) and the viscous "
-                                 "terms below; off: none of them")
+                                "terms below; off: none of them")
     artificial_viscosity: bool = spec(True, "", "step 7: Monaghan's artificial viscosity")
     morris_viscosity: bool = spec(False, "", "step 7: laminar viscosity (Eq. 14)")
     external_forces: bool = spec(True, "", "step 8: gravity (off: none; with the modified "
                                   "pressure, its hydrostatic part pushes the water up)")
     energy_equation: bool = spec(False, "", "step 9: not used (isothermal)",
-                                    fixed="the fluid cases are isothermal")
+                                 fixed="the fluid cases are isothermal")
     momentum_equation: bool = spec(True, "", "step 10: accelerations; off: dv/dt = 0, the "
-                                    "particles keep their velocities")
+                                   "particles keep their velocities")
     time_integration: bool = spec(True, "", "step 11: leap-frog or predictor-corrector",
-                                    fixed=_LOOP)
+                                  fixed=FIXED_LOOP)
     output: bool = spec(True, "", "step 12: snapshots (off: final.npz and summary.json only)")
     accuracy: bool = spec(True, "", "step 13: checks for blow-up (NaN, dt collapse); counted "
-                           "as accuracy_checks")
+                          "as accuracy_checks")
     cspm: bool = spec(False, "", "CSPM correction of density and pressure gradient")
 
 
