@@ -11,7 +11,8 @@ OUT ?= out
 
 CHECKED ?= .venv-checked
 UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operators.py \
-	fortran/test_fluid_units.py problems/test_reference.py test_properties.py
+	fortran/test_fluid_units.py problems/test_reference.py problems/test_passes.py \
+	test_properties.py
 
 .PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
 

@@ -18,8 +18,24 @@ else
   # dynamic linker replace any public routine, so the compiler would not inline
   # the kernel into the pair loops; nothing here is ever replaced: say so.
   fortran_args += ['-funroll-loops', '-fno-semantic-interposition']
+  # The instruction set: portable by default (x86-64-v2: SSE4.2, every x86-64 processor
+  # since about 2009); `-Dmarch=native` (or x86-64-v3, ...) for the machine at hand.
+  # Without FMA (v2) the two loop forms of sph_momentum give the same numbers to the last
+  # bit; with FMA the compiler may contract them differently (still within 1e-12).
+  if get_option('march') != ''
+    fortran_args += ['-march=' + get_option('march')]
+  endif
 endif
+# sqrt and the like need not set errno: the loops then keep them inline
+fortran_args += ['-fno-math-errno']
 add_project_arguments(fc.get_supported_arguments(fortran_args), language: 'fortran')
+# Link-time optimisation: each equation is a function of one pair in the module of its
+# stage (sph_density, sph_forces, ...), and the loops of sph_momentum call them across
+# modules; only at link time can the compiler inline them into those loops.
+if get_option('lto') and not get_option('checked')
+  add_project_arguments('-flto=auto', language: ['c', 'fortran'])
+  add_project_link_arguments('-flto=auto', language: ['c', 'fortran'])
+endif
 
 py = import('python').find_installation(pure: false)
 py_dep = py.dependency()
@@ -56,6 +72,7 @@ core_sources = files(
   'fortran/sph_corrections.f90',
   'fortran/sph_integration.f90',
   'fortran/sph_accuracy.f90',
+  'fortran/sph_momentum.f90',
 )
 core_lib = static_library('sph_core', core_sources, pic: true)
 

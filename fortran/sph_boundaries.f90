@@ -12,7 +12,8 @@ module sph_boundaries
   use sph_eos, only: tait_density
   implicit none
   private
-  public :: mirror_temperature, reflect_planes, adami_wall_state
+  public :: mirror_temperature, reflect_planes, adami_wall_state, wall_pressure_pair, wall_state
+  public :: plane_depth
 
 contains
 
@@ -128,9 +129,26 @@ contains
         v_visc(d, wl) = v_visc(d, wl) - v(d, fl) * w(k)
       end do
       sum_w(wl) = sum_w(wl) + w(k)
-      sum_p(wl) = sum_p(wl) + (p(fl) + g_dot_x * rho(fl)) * w(k)
+      sum_p(wl) = sum_p(wl) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * w(k)
     end do
-    do wl = n_fluid + 1, n
+    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, v_visc)
+    status = status_ok
+  end subroutine adami_wall_state
+
+  !> The wall particles' state from their sums over the fluid (adami_wall_state):
+  !> $P_w = \max(S^P_w / S^W_w, 0)$, $\rho_w$ from Eq. (8) inverted, $m_w = \rho_w V_w$ and
+  !> $\tilde{\mathbf{v}}_w = S^v_w / S^W_w$ (no slip) or 0, with $S^W_w = \sum_f W_{wf}$,
+  !> $S^P_w = \sum_f (P_f + \rho_f\, \mathbf{g}\cdot X_{wf}) W_{wf}$ and $S^v_w = -\sum_f \mathbf{v}_f W_{wf}$.
+  pure subroutine wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, &
+                             v_visc)
+    integer, intent(in) :: n_fluid                        !< particles 1..n_fluid are fluid
+    real(dp), intent(in) :: rho0, b, gamma, volume        !< Eq. (8), V_w
+    logical, intent(in) :: no_slip                        !< keep the mirrored velocity
+    real(dp), contiguous, intent(in) :: sum_w(:), sum_p(:) !< S^W and S^P per particle
+    real(dp), contiguous, intent(inout) :: rho(:), p(:), m(:) !< wall entries set
+    real(dp), contiguous, intent(inout) :: v_visc(:, :)   !< S^v in, v~ out (wall columns)
+    integer :: wl
+    do wl = n_fluid + 1, size(p)
       if (sum_w(wl) > 0.0_dp) then
         p(wl) = max(sum_p(wl) / sum_w(wl), 0.0_dp)
         v_visc(:, wl) = v_visc(:, wl) / sum_w(wl)
@@ -141,7 +159,31 @@ contains
       rho(wl) = tait_density(p(wl), rho0, b, gamma)  ! Eq. (8) inverted (sph_eos)
       m(wl) = rho(wl) * volume
     end do
-    status = status_ok
-  end subroutine adami_wall_state
+  end subroutine wall_state
+
+  !> Adami et al. (2012), one fluid particle f seen from a wall particle w: the
+  !> fluid's pressure extrapolated to the wall with the hydrostatic gradient,
+  !> $P_f + \rho_f\, \mathbf{g}\cdot X_{wf}$, which the wall weighs by $W_{wf}$.
+  pure elemental real(dp) function wall_pressure_pair(p_f, rho_f, g_dot_x) result(p_w)
+    real(dp), intent(in) :: p_f, rho_f   !< pressure and density of the fluid particle
+    real(dp), intent(in) :: g_dot_x      !< g . X_wf
+    p_w = p_f + g_dot_x * rho_f
+  end function wall_pressure_pair
+
+  !> How far the deepest particle is behind a wall plane n . X = d (Fig. 5):
+  !> $\max(0, \max_{a,k} (d_k - \mathbf{n}_k \cdot X_a))$, 0 when every particle is
+  !> in front of every plane.
+  pure real(dp) function plane_depth(normal, offset, x) result(depth)
+    real(dp), contiguous, intent(in) :: normal(:, :)  !< unit normals (dim, n_planes)
+    real(dp), contiguous, intent(in) :: offset(:)     !< d of each plane
+    real(dp), contiguous, intent(in) :: x(:, :)       !< positions (dim, n)
+    integer :: a, k
+    depth = 0.0_dp
+    do a = 1, size(x, 2)
+      do k = 1, size(offset)
+        depth = max(depth, offset(k) - dot_product(normal(:, k), x(:, a)))
+      end do
+    end do
+  end function plane_depth
 
 end module sph_boundaries

@@ -9,6 +9,7 @@ module sph_density
   implicit none
   private
   public :: summation_density, continuity_rate, shepard_density, density_diffusion_rate
+  public :: continuity_pair, density_diffusion_pair, hydrostatic_density_difference
 
 contains
 
@@ -51,7 +52,7 @@ contains
       do d = 1, size(x, 1)
         vdotgrad = vdotgrad + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
       end do
-      vdotgrad = vdotgrad * f(k)
+      vdotgrad = continuity_pair(vdotgrad, f(k))
       drhodt(a) = drhodt(a) + m(b) * vdotgrad
       drhodt(b) = drhodt(b) + m(a) * vdotgrad
     end do
@@ -147,13 +148,48 @@ contains
         do d = 1, size(x, 1)
           g_dot_x = g_dot_x + g(d) * (x(d, a) - x(d, bb))
         end do
-        drho_h = (rho(a) + rho(bb)) * g_dot_x / (c2(a) + c2(bb))
+        drho_h = hydrostatic_density_difference(rho(a), rho(bb), c2(a), c2(bb), g_dot_x)
       end if
-      term = coeff * ((rho(a) - rho(bb)) - drho_h) * f(k)
+      term = density_diffusion_pair(coeff, rho(a), rho(bb), drho_h, f(k))
       drhodt(a) = drhodt(a) + m(bb) / rho(bb) * term
       drhodt(bb) = drhodt(bb) - m(a) / rho(a) * term
     end do
     status = status_ok
   end subroutine density_diffusion_rate
+
+  !> Continuity equation, Eq. (9), one pair: the divergence term that the pair
+  !> (a, b) adds to both of its particles,
+  !> $$\mathbf{v}_{ab} \cdot \nabla_a W_{ab} = (\mathbf{v}_{ab} \cdot X_{ab})\, F_{ab},$$
+  !> times m_b for a and m_a for b (both factors change sign from a to b).
+  pure elemental real(dp) function continuity_pair(v_dot_x, f) result(term)
+    real(dp), intent(in) :: v_dot_x   !< v_ab . X_ab
+    real(dp), intent(in) :: f         !< F_ab = (1/r) dW/dr
+    term = v_dot_x * f
+  end function continuity_pair
+
+  !> Density diffusion in Eq. (9), one pair (Molteni & Colagrossi 2009; Fourtakas et al. 2019):
+  !> $$d_{ab} = 2\delta h c_0 \left[(\rho_a - \rho_b) - \Delta\rho^H_{ab}\right] F_{ab},$$
+  !> added as $+V_b d_{ab}$ to a and $-V_a d_{ab}$ to b (see density_diffusion_rate);
+  !> `coeff` is $2\delta h c_0$.
+  pure elemental real(dp) function density_diffusion_pair(coeff, rho_a, rho_b, drho_h, f) &
+      result(term)
+    real(dp), intent(in) :: coeff         !< 2 delta h c0
+    real(dp), intent(in) :: rho_a, rho_b  !< densities of the pair
+    real(dp), intent(in) :: drho_h        !< hydrostatic density difference (0: plain term)
+    real(dp), intent(in) :: f             !< F_ab
+    term = coeff * ((rho_a - rho_b) - drho_h) * f
+  end function density_diffusion_pair
+
+  !> The hydrostatic density difference of a pair, taken out of the diffusion of Eq. (9)
+  !> (Fourtakas et al. 2019, at the pair's mean density and sound speed):
+  !> $$\Delta\rho^H_{ab} = \frac{\bar\rho_{ab}\, \mathbf{g}\cdot X_{ab}}{\bar{c}^2_{ab}}
+  !>   = \frac{(\rho_a + \rho_b)\, \mathbf{g}\cdot X_{ab}}{c^2_a + c^2_b}.$$
+  pure elemental real(dp) function hydrostatic_density_difference(rho_a, rho_b, c2_a, c2_b, &
+                                                                  g_dot_x) result(drho_h)
+    real(dp), intent(in) :: rho_a, rho_b  !< densities of the pair
+    real(dp), intent(in) :: c2_a, c2_b    !< squared sound speeds c^2(rho) of Eq. (8)
+    real(dp), intent(in) :: g_dot_x       !< g . X_ab
+    drho_h = (rho_a + rho_b) * g_dot_x / (c2_a + c2_b)
+  end function hydrostatic_density_difference
 
 end module sph_density

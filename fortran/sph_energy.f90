@@ -7,7 +7,7 @@ module sph_energy
   use sph_kinds, only: dp
   implicit none
   private
-  public :: laplacian_weights, laplacian, temperature_rate
+  public :: laplacian_weights, laplacian, laplacian_pair, temperature_rate
 
 contains
 
@@ -41,51 +41,31 @@ contains
   !> for every particle a that has a neighbour list (the real particles; the
   !> virtual ones are never advanced, so their Laplacian is not needed). The
   !> sum over b runs over neighbour(start(a) : start(a+1)-1), virtual particles
-  !> included.
-  !>
-  !> The rows are summed four at a time. Each row's sum is still taken term
-  !> after term in its own order, so every lap(a) is the same, bit for bit, as
-  !> a loop over one row after another. Four sums in flight do not wait on each
-  !> other's additions: on the paper's plate this loop is about 8 % faster than
-  !> one row after another.
+  !> included, one term (laplacian_pair) after another.
   pure subroutine laplacian(a_field, start, neighbour, c, lap)
     real(dp), contiguous, intent(in) :: a_field(:)   !< A at every particle
     integer, contiguous, intent(in) :: start(:)      !< row offsets, size(lap) + 1
     integer, contiguous, intent(in) :: neighbour(:)  !< neighbours, row after row
     real(dp), contiguous, intent(in) :: c(:)         !< c_ab per neighbour entry
     real(dp), contiguous, intent(out) :: lap(:)      !< nabla^2 A of each row particle
-    integer, parameter :: rows = 4  ! rows summed together
-    integer :: a, j, k, first(rows), length(rows), common
-    real(dp) :: sum_b(rows), a_row(rows)
-
-    do a = 1, size(lap) - rows + 1, rows
-      do j = 1, rows
-        first(j) = start(a + j - 1)
-        length(j) = start(a + j) - first(j)
-        a_row(j) = a_field(a + j - 1)
-      end do
+    integer :: a, k
+    real(dp) :: sum_b
+    do a = 1, size(lap)
       sum_b = 0.0_dp
-      common = minval(length)
-      do k = 0, common - 1  ! the terms every one of the four rows has
-        do j = 1, rows
-          sum_b(j) = sum_b(j) + c(first(j) + k) * (a_row(j) - a_field(neighbour(first(j) + k)))
-        end do
-      end do
-      do j = 1, rows        ! and the rest of each row
-        do k = common, length(j) - 1
-          sum_b(j) = sum_b(j) + c(first(j) + k) * (a_row(j) - a_field(neighbour(first(j) + k)))
-        end do
-      end do
-      lap(a:a + rows - 1) = sum_b
-    end do
-    do a = size(lap) - mod(size(lap), rows) + 1, size(lap)  ! the last rows, one at a time
-      sum_b(1) = 0.0_dp
       do k = start(a), start(a + 1) - 1
-        sum_b(1) = sum_b(1) + c(k) * (a_field(a) - a_field(neighbour(k)))
+        sum_b = sum_b + laplacian_pair(c(k), a_field(a), a_field(neighbour(k)))
       end do
-      lap(a) = sum_b(1)
+      lap(a) = sum_b
     end do
   end subroutine laplacian
+
+  !> The Laplacian of Eq. (13), one pair: the term $c_{ab} (A_a - A_b)$ that
+  !> neighbour b adds to $\nabla^2 A_a$, with c_ab of `laplacian_weights`.
+  pure elemental real(dp) function laplacian_pair(c, a_a, a_b) result(term)
+    real(dp), intent(in) :: c          !< c_ab
+    real(dp), intent(in) :: a_a, a_b   !< A at a and at b
+    term = c * (a_a - a_b)
+  end function laplacian_pair
 
   !> Energy equation, Eq. (11), of the plate (Eq. 13 for its Laplacian):
   !> with no flow, no sources and a constant conductivity (Section 5.1) it is

@@ -4,7 +4,7 @@ module sph_external
   use sph_kinds, only: dp
   implicit none
   private
-  public :: add_gravity, lennard_jones
+  public :: add_gravity, lennard_jones, lennard_jones_pair
 
 contains
 
@@ -34,7 +34,7 @@ contains
     integer, intent(in) :: n_fluid          !< particles 1..n_fluid are fluid, the rest virtual
     real(dp), intent(inout) :: dvdt(:, :)
     integer :: k, a, b
-    real(dp) :: xab(size(x, 1)), r2, q
+    real(dp) :: xab(size(x, 1)), r2
     do k = 1, size(pair_i)
       ! a pair joins one fluid and one virtual particle: put the fluid one in a
       a = min(pair_i(k), pair_j(k))
@@ -42,10 +42,22 @@ contains
       if (a > n_fluid .or. b <= n_fluid) cycle
       xab = x(:, a) - x(:, b)
       r2 = sum(xab**2)
-      if (r2 >= r0**2 .or. r2 <= 0.0_dp) cycle
-      q = r0 / sqrt(r2)
-      dvdt(:, a) = dvdt(:, a) + d * (q**12 - q**4) * xab / r2
+      dvdt(:, a) = dvdt(:, a) + lennard_jones_pair(d, r0, r2) * xab
     end do
   end subroutine lennard_jones
+
+  !> The Lennard-Jones repulsion of a type I virtual particle, one pair (Monaghan 1994):
+  !> $$\mathbf{f}_{ab} = s_{ab} X_{ab},\qquad s_{ab} = \frac{D}{r_{ab}^2}
+  !>   \left[\left(\frac{r_0}{r_{ab}}\right)^{12} - \left(\frac{r_0}{r_{ab}}\right)^{4}\right]$$
+  !> for $0 < r_{ab} < r_0$, $s_{ab} = 0$ otherwise.
+  pure elemental real(dp) function lennard_jones_pair(d, r0, r2) result(s)
+    real(dp), intent(in) :: d, r0   !< strength D (m^2/s^2) and cut-off r0 (m)
+    real(dp), intent(in) :: r2      !< |X_ab|^2
+    real(dp) :: q
+    s = 0.0_dp
+    if (r2 >= r0**2 .or. r2 <= 0.0_dp) return
+    q = r0 / sqrt(r2)
+    s = d * (q**12 - q**4) / r2
+  end function lennard_jones_pair
 
 end module sph_external

@@ -39,8 +39,12 @@ module sph_facade
   use sph_integration, only: core_explicit_euler => explicit_euler, &
                              core_plate_time_steps => plate_time_steps, &
                              core_diffusion_dt_limit => diffusion_dt_limit, &
-                             core_cfl_time_step => cfl_time_step
+                             core_cfl_time_step => cfl_time_step, &
+                             core_fluid_time_steps => fluid_time_steps
   use sph_accuracy, only: core_largest_change => largest_change
+  use sph_momentum, only: core_fluid_rates => fluid_rates, core_fluid_evaluate => fluid_evaluate, &
+                          n_switches, n_terms
+  use sph_accuracy, only: core_check_fluid_state => check_fluid_state
   implicit none
   private
   public :: tables, build_info
@@ -55,7 +59,7 @@ module sph_facade
   public :: continuity_rate, density_diffusion_rate, pressure_acceleration
   public :: cspm_gradient_matrices, pressure_acceleration_cspm, morris_viscosity
   public :: artificial_viscosity, add_gravity, lennard_jones, reflect_planes, adami_wall_state
-  public :: cfl_time_step
+  public :: cfl_time_step, fluid_rates, fluid_evaluate, fluid_time_steps, check_fluid_state
 
 contains
 
@@ -122,6 +126,20 @@ contains
     end do
     if (lo < 1 .or. hi > n) status = status_bad_argument
   end function pairs_in
+
+  !> pairs_in, and every pair written with its smaller index first (as both searches
+  !> write them), which the fluid's loops rely on: one pass.
+  pure integer function ordered_pairs_in(pair_i, pair_j, n) result(status)
+    integer, intent(in) :: pair_i(:), pair_j(:), n
+    integer :: k, bad
+    status = pairs_in(pair_i, pair_j, n)
+    if (status /= status_ok) return
+    bad = 0
+    do k = 1, min(size(pair_i), size(pair_j))
+      bad = bad + merge(1, 0, pair_i(k) >= pair_j(k))
+    end do
+    if (bad > 0) status = status_bad_argument
+  end function ordered_pairs_in
 
   !> status_ok for compressed rows that start at 1, never decrease, end inside `neighbour`,
   !> and name particles 1 .. n only.
@@ -618,6 +636,148 @@ contains
     call core_adami_wall_state(n_fluid, rho0, b, gamma, g, no_slip /= 0, volume, x, v, rho, p, m, &
                                pair_i, pair_j, w, v_visc, status)
   end subroutine adami_wall_state
+
+  !> The rates of a fluid at one state, steps 2 and 4 to 10 (sph_momentum::fluid_rates).
+  !> fused = 1: one pass over the pairs; 0: one loop per term. switch(k) = 1 switches on
+  !> term k of sph_momentum's list; pairs 1 .. n_pairs of pair_i/pair_j are the SPH pairs
+  !> and 1 .. n_lj of lj_i/lj_j the fluid-contour pairs (the arrays may be longer: the
+  !> caller's buffers). w and f (max_pairs each) are work arrays. ran(k) = 1 for each of
+  !> the n_terms terms evaluated.
+  subroutine fluid_rates(dim, n, n_fluid, fused, n_sw, switches, kernel_id, h, c0, rho0, b, &
+                         gamma, g, g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, &
+                         lj_r0, x, v, m, rho, p, max_pairs, n_pairs, pair_i, pair_j, max_lj, &
+                         n_lj, lj_i, lj_j, w, f, dvdt, drhodt, v_visc, n_ran, ran, status)
+    integer, intent(in) :: dim, n, n_fluid, fused, n_sw, kernel_id, max_pairs, n_pairs
+    integer, intent(in) :: max_lj, n_lj, n_ran
+    integer, intent(in) :: switches(n_sw), pair_i(max_pairs), pair_j(max_pairs)
+    integer, intent(in) :: lj_i(max_lj), lj_j(max_lj)
+    real(dp), intent(in) :: h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha, av_beta
+    real(dp), intent(in) :: nu, delta, volume, w_self, lj_d, lj_r0, x(dim, n), v(dim, n)
+    real(dp), intent(in out) :: m(n), rho(n), p(n), w(max_pairs), f(max_pairs)
+    real(dp), intent(in out) :: dvdt(dim, n), drhodt(n), v_visc(dim, n)
+    !f2py intent(in,out) :: m, rho, p, w, f, dvdt, drhodt, v_visc
+    integer, intent(out) :: ran(n_ran), status
+    ran = 0
+    status = kernel_arguments(kernel_id, dim, h)
+    if (status == status_ok .and. (n_sw /= n_switches .or. n_ran /= n_terms .or. &
+        n_fluid < 0 .or. n_fluid > n .or. n_pairs < 0 .or. n_pairs > max_pairs .or. &
+        n_lj < 0 .or. n_lj > max_lj)) status = status_bad_argument
+    if (status == status_ok) status = ordered_pairs_in(pair_i(:n_pairs), pair_j(:n_pairs), n)
+    if (status == status_ok) status = pairs_in(lj_i(:n_lj), lj_j(:n_lj), n)
+    if (status /= status_ok) return
+    call core_fluid_rates(fused /= 0, switches /= 0, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
+                          g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, &
+                          v, m, rho, p, pair_i(:n_pairs), pair_j(:n_pairs), lj_i(:n_lj), &
+                          lj_j(:n_lj), w(:n_pairs), f(:n_pairs), dvdt, drhodt, v_visc, ran, &
+                          status)
+  end subroutine fluid_rates
+
+  !> The checks of fluid_evaluate and fluid_time_steps: sizes and indices.
+  pure integer function fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, &
+                                        n_sph, n) result(status)
+    integer, intent(in) :: kernel_id, dim, n_sw, n_ran, n_fluid, n_searched, n_sph, n
+    real(dp), intent(in) :: h
+    status = kernel_arguments(kernel_id, dim, h)
+    if (status == status_ok .and. (n_sw /= n_switches .or. n_ran /= n_terms .or. &
+        n_fluid < 0 .or. n_fluid > n_searched .or. n_searched > n .or. n_sph < n_fluid .or. &
+        n_sph > n)) status = status_bad_argument
+  end function fluid_arguments
+
+  !> Steps 3 and 2, 4 to 10 at one state: the search of particles 1 .. n_searched and the
+  !> rates (sph_momentum::fluid_evaluate); n_pairs is the number of SPH pairs, n_lj that
+  !> of the fluid-contour pairs (beyond particle n_sph).
+  subroutine fluid_evaluate(dim, n, grid, r_cut, n_searched, n_sph, n_fluid, fused, n_sw, &
+                            switches, kernel_id, h, c0, rho0, b, gamma, g, g_body, av_alpha, &
+                            av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, p, &
+                            dvdt, drhodt, v_visc, n_ran, ran, n_pairs, n_lj, status)
+    integer, intent(in) :: dim, n, grid, n_searched, n_sph, n_fluid, fused, n_sw, kernel_id, n_ran
+    integer, intent(in) :: switches(n_sw)
+    real(dp), intent(in) :: r_cut, h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha, av_beta
+    real(dp), intent(in) :: nu, delta, volume, w_self, lj_d, lj_r0, x(dim, n), v(dim, n)
+    real(dp), intent(in out) :: m(n), rho(n), p(n), dvdt(dim, n), drhodt(n), v_visc(dim, n)
+    !f2py intent(in,out) :: m, rho, p, dvdt, drhodt, v_visc
+    integer, intent(out) :: ran(n_ran), n_pairs, n_lj, status
+    ran = 0
+    n_pairs = 0
+    n_lj = 0
+    status = fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, n_sph, n)
+    if (status /= status_ok) return
+    call core_fluid_evaluate(grid /= 0, r_cut, n_searched, n_sph, fused /= 0, &
+                             switches /= 0, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
+                             av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, &
+                             rho, p, dvdt, drhodt, v_visc, ran, n_pairs, n_lj, status)
+  end subroutine fluid_evaluate
+
+  !> Up to n_steps steps of a fluid's loop in one call (sph_integration::fluid_time_steps).
+  !> leapfrog = 1: Liu & Liu's leap-frog, 0: the predictor-corrector; reflecting = 1:
+  !> walls as planes reflect the particles that cross them. The integrators' own state
+  !> (v_half, rho_half, dt_prev, started; x0, v0, rho0_step) and the run's counters are
+  !> updated in place. stop: 0 the steps taken, 1 t_end, 2 a snapshot due, 3 a bad dt.
+  subroutine fluid_time_steps(dim, n, n_fluid, leapfrog, continuity, grid, r_cut, n_searched, &
+                              n_sph, fused, n_sw, switches, kernel_id, h, c0, rho0, b, gamma, g, &
+                              g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
+                              courant, nu_cfl, fixed_dt, dt_floor, check_on, t_end, t_output, &
+                              n_planes, normal, offset, restitution, reflecting, x, v, m, rho, &
+                              p, dvdt, drhodt, v_visc, v_half, rho_half, dt_prev, started, x0, &
+                              v0, rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
+                              bounces, pair_steps, n_pairs, penetration, stopped, n_ran, ran, &
+                              seconds, status)
+    integer, intent(in) :: dim, n, n_fluid, leapfrog, continuity, grid, n_searched, n_sph
+    integer, intent(in) :: fused, n_sw, kernel_id, check_on, n_planes, reflecting, n_steps, n_ran
+    integer, intent(in) :: switches(n_sw)
+    real(dp), intent(in) :: r_cut, h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha, av_beta
+    real(dp), intent(in) :: nu, delta, volume, w_self, lj_d, lj_r0, courant, nu_cfl, fixed_dt
+    real(dp), intent(in) :: dt_floor, t_end, t_output, normal(dim, n_planes), offset(n_planes)
+    real(dp), intent(in) :: restitution
+    real(dp), intent(in out) :: x(dim, n), v(dim, n), m(n), rho(n), p(n), dvdt(dim, n)
+    real(dp), intent(in out) :: drhodt(n), v_visc(dim, n), v_half(dim, n_fluid)
+    real(dp), intent(in out) :: rho_half(n_fluid), dt_prev, x0(dim, n_fluid), v0(dim, n_fluid)
+    real(dp), intent(in out) :: rho0_step(n_fluid), t, dt_range(2), pair_steps, penetration
+    real(dp), intent(in out) :: seconds(3)
+    integer, intent(in out) :: started, steps, dt_limits(0:3), bounces, n_pairs, ran(n_ran)
+    !f2py intent(in,out) :: x, v, m, rho, p, dvdt, drhodt, v_visc, v_half, rho_half, dt_prev
+    !f2py intent(in,out) :: x0, v0, rho0_step, t, dt_range, pair_steps, penetration, seconds
+    !f2py intent(in,out) :: started, steps, dt_limits, bounces, n_pairs, ran
+    real(dp), intent(out) :: dt_taken
+    integer, intent(out) :: stopped, status
+    logical :: begun
+    stopped = 0
+    dt_taken = 0.0_dp
+    status = fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, n_sph, n)
+    if (status == status_ok .and. n_steps < 0) status = status_bad_argument
+    if (status /= status_ok) return
+    begun = started /= 0
+    call core_fluid_time_steps(leapfrog /= 0, continuity /= 0, grid /= 0, r_cut, n_searched, &
+                               n_sph, fused /= 0, switches /= 0, kernel_id, n_fluid, h, c0, &
+                               rho0, b, gamma, g, g_body, av_alpha, av_beta, nu, delta, volume, &
+                               w_self, lj_d, lj_r0, courant, nu_cfl, fixed_dt, dt_floor, &
+                               check_on /= 0, t_end, t_output, normal, offset, restitution, &
+                               reflecting /= 0, x, v, m, rho, p, dvdt, &
+                               drhodt, v_visc, v_half, rho_half, dt_prev, begun, x0, v0, &
+                               rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
+                               bounces, pair_steps, n_pairs, penetration, stopped, ran, seconds, &
+                               status)
+    started = merge(1, 0, begun)
+  end subroutine fluid_time_steps
+
+  !> Step 13 for a fluid (sph_accuracy::check_fluid_state): found = 0 when the state is
+  !> sound, else what went bad and the (1-based) particle.
+  subroutine check_fluid_state(dim, n_fluid, x, v, dvdt, rho, drhodt, p, box, rho0, &
+                               max_deviation, found, particle)
+    integer, intent(in) :: dim, n_fluid
+    real(dp), intent(in) :: x(dim, n_fluid), v(dim, n_fluid), dvdt(dim, n_fluid)
+    real(dp), intent(in) :: rho(n_fluid), drhodt(n_fluid), p(n_fluid), box(4), rho0
+    real(dp), intent(in) :: max_deviation
+    integer, intent(out) :: found, particle
+    found = 0
+    particle = 0
+    if (dim /= 2) then
+      found = -1
+      return
+    end if
+    call core_check_fluid_state(x, v, dvdt, rho, drhodt, p, box, rho0, max_deviation, found, &
+                                particle)
+  end subroutine check_fluid_state
 
   !> CFL time step (sph_integration::cfl_time_step); limit: 1 acoustic, 2 viscous, 3 force.
   subroutine cfl_time_step(dim, n, courant, h, c0, nu, v, dvdt, dt, limit)

@@ -13,6 +13,7 @@ module sph_forces
   private
   public :: pressure_acceleration, cspm_gradient_matrices, pressure_acceleration_cspm
   public :: morris_viscosity, artificial_viscosity
+  public :: pressure_pair, artificial_viscosity_pair, morris_pair, apply_cspm
 
   !> Smallest determinant of the CSPM moment matrix (about 1 for a full
   !> support, about 0.2 at a corner of the fluid) that is inverted; below it
@@ -48,7 +49,7 @@ contains
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
-      s = (p_rho2(a) + p_rho2(b)) * f(k)
+      s = pressure_pair(p_rho2(a), p_rho2(b), f(k))
       do d = 1, size(x, 1)  ! component d of grad_a W_ab = X_ab F_ab
         term = s * (x(d, a) - x(d, b))
         dvdt(d, a) = dvdt(d, a) - m(b) * term
@@ -130,11 +131,23 @@ contains
         grad_p(d, b) = grad_p(d, b) + m(a) / rho(a) * s * (x(d, a) - x(d, b))
       end do
     end do
-    do a = 1, size(x, 2)
-      dvdt(:, a) = dvdt(:, a) - matmul(l_mat(:, :, a), grad_p(:, a)) / rho(a)
-    end do
+    call apply_cspm(rho, l_mat, grad_p, dvdt)
     status = status_ok
   end subroutine pressure_acceleration_cspm
+
+  !> The last step of the CSPM pressure term (pressure_acceleration_cspm):
+  !> $\left(d\mathbf{v}_a/dt\right)_P \mathrel{-}= \mathbf{L}_a\, \mathbf{G}_a / \rho_a$ with
+  !> $\mathbf{G}_a = \sum_b (m_b/\rho_b)(P_b - P_a) \nabla_a W_{ab}$ summed over the pairs.
+  pure subroutine apply_cspm(rho, l_mat, grad_p, dvdt)
+    real(dp), contiguous, intent(in) :: rho(:)            !< densities
+    real(dp), contiguous, intent(in) :: l_mat(:, :, :)    !< L_a (dim, dim, n)
+    real(dp), contiguous, intent(in) :: grad_p(:, :)      !< G_a (dim, n)
+    real(dp), contiguous, intent(inout) :: dvdt(:, :)     !< accelerations, added to
+    integer :: a
+    do a = 1, size(grad_p, 2)
+      dvdt(:, a) = dvdt(:, a) - matmul(l_mat(:, :, a), grad_p(:, a)) / rho(a)
+    end do
+  end subroutine apply_cspm
 
   !> Laminar viscosity of Morris, Fox & Zhu (1997), the viscous term of Eq. (14):
   !> $$\left(\frac{d\mathbf{v}_a}{dt}\right)_\nu = \sum_b m_b \frac{\mu_a + \mu_b}{\rho_a \rho_b}
@@ -156,7 +169,7 @@ contains
       b = pair_j(k)
       r2 = sum((x(:, a) - x(:, b))**2)
       ! (mu_a + mu_b)/(rho_a rho_b) * (X_ab . grad_a W_ab)/(r^2 + eta^2), X_ab . grad W = r^2 F
-      c = nu * (rho(a) + rho(b)) / (rho(a) * rho(b)) * r2 * f(k) / (r2 + eta_factor * h**2)
+      c = morris_pair(nu, h, rho(a), rho(b), r2, f(k))
       dvdt(:, a) = dvdt(:, a) + m(b) * c * (v(:, a) - v(:, b))
       dvdt(:, b) = dvdt(:, b) - m(a) * c * (v(:, a) - v(:, b))
     end do
@@ -175,7 +188,7 @@ contains
     real(dp), contiguous, intent(in) :: f(:)
     real(dp), contiguous, intent(inout) :: dvdt(:, :)
     integer :: k, a, b, d
-    real(dp) :: vx, r2, mu, pi_ab, term
+    real(dp) :: vx, r2, pi_ab, term
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
@@ -185,9 +198,7 @@ contains
         vx = vx + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
         r2 = r2 + (x(d, a) - x(d, b))**2
       end do
-      vx = min(vx, 0.0_dp)  ! receding pairs (v_ab . X_ab >= 0): mu = 0, no viscosity
-      mu = h * vx / (r2 + eta_factor * h**2)
-      pi_ab = (-alpha * c0 * mu + beta * mu**2) / (0.5_dp * (rho(a) + rho(b)))
+      pi_ab = artificial_viscosity_pair(vx, r2, rho(a), rho(b), c0, alpha, beta, h)
       do d = 1, size(x, 1)
         term = pi_ab * f(k) * (x(d, a) - x(d, b))
         dvdt(d, a) = dvdt(d, a) - m(b) * term
@@ -195,5 +206,42 @@ contains
       end do
     end do
   end subroutine artificial_viscosity
+
+  !> Pressure gradient of Eq. (6), one pair: the factor of $\nabla_a W_{ab} = X_{ab} F_{ab}$,
+  !> $$s_{ab} = \left(\frac{P_a}{\rho_a^2} + \frac{P_b}{\rho_b^2}\right) F_{ab},$$
+  !> so that a gets $-m_b s_{ab} X_{ab}$ and b gets $+m_a s_{ab} X_{ab}$.
+  pure elemental real(dp) function pressure_pair(p_rho2_a, p_rho2_b, f) result(s)
+    real(dp), intent(in) :: p_rho2_a, p_rho2_b  !< P/rho^2 of a and of b
+    real(dp), intent(in) :: f                   !< F_ab
+    s = (p_rho2_a + p_rho2_b) * f
+  end function pressure_pair
+
+  !> Artificial viscosity of Monaghan (1992), one pair (Liu & Liu's art_visc):
+  !> $$\Pi_{ab} = \frac{-\alpha \bar c\, \mu_{ab} + \beta \mu_{ab}^2}{\bar\rho_{ab}},\quad
+  !>   \mu_{ab} = \frac{h\, \mathbf{v}_{ab} \cdot X_{ab}}{r_{ab}^2 + 0.01 h^2}$$
+  !> for an approaching pair, $\Pi_{ab} = 0$ for a receding one ($\mathbf{v}_{ab}\cdot X_{ab} \ge 0$),
+  !> which then costs no division. a gets $-m_b \Pi_{ab} F_{ab} X_{ab}$, b the opposite.
+  pure elemental real(dp) function artificial_viscosity_pair(v_dot_x, r2, rho_a, rho_b, c0, &
+                                                             alpha, beta, h) result(pi_ab)
+    real(dp), intent(in) :: v_dot_x       !< v_ab . X_ab
+    real(dp), intent(in) :: r2            !< |X_ab|^2
+    real(dp), intent(in) :: rho_a, rho_b  !< densities of the pair
+    real(dp), intent(in) :: c0, alpha, beta, h  !< sound speed, coefficients, smoothing length
+    real(dp) :: mu
+    mu = h * min(v_dot_x, 0.0_dp) / (r2 + eta_factor * h**2)  ! receding pairs: mu = 0
+    pi_ab = (-alpha * c0 * mu + beta * mu**2) / (0.5_dp * (rho_a + rho_b))
+  end function artificial_viscosity_pair
+
+  !> Laminar viscosity of Eq. (14), one pair (Morris, Fox & Zhu 1997): the factor
+  !> $$c_{ab} = \nu\, \frac{\rho_a + \rho_b}{\rho_a \rho_b}\,
+  !>   \frac{r_{ab}^2 F_{ab}}{r_{ab}^2 + \eta^2},\quad \eta^2 = 0.01 h^2,$$
+  !> so that a gets $+m_b c_{ab} \mathbf{v}_{ab}$ and b gets $-m_a c_{ab} \mathbf{v}_{ab}$
+  !> ($\mu = \rho\nu$; $X_{ab}\cdot\nabla_a W_{ab} = r^2 F_{ab}$).
+  pure elemental real(dp) function morris_pair(nu, h, rho_a, rho_b, r2, f) result(c)
+    real(dp), intent(in) :: nu, h         !< kinematic viscosity, smoothing length
+    real(dp), intent(in) :: rho_a, rho_b  !< densities of the pair
+    real(dp), intent(in) :: r2, f         !< |X_ab|^2 and F_ab
+    c = nu * (rho_a + rho_b) / (rho_a * rho_b) * r2 * f / (r2 + eta_factor * h**2)
+  end function morris_pair
 
 end module sph_forces

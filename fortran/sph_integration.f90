@@ -1,13 +1,32 @@
 !> Stage 11 of the flowchart (Fig. 8), "temporal integration".
 module sph_integration
+  use, intrinsic :: iso_fortran_env, only: int64
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite, ieee_value, ieee_quiet_nan
   use sph_kinds, only: dp
   use sph_boundaries, only: mirror_temperature
   use sph_energy, only: laplacian, temperature_rate
   use sph_accuracy, only: largest_change
+  use sph_status, only: status_ok
+  use sph_search, only: pair_store, search_pairs
+  use sph_boundaries, only: reflect_planes, plane_depth
+  use sph_momentum, only: fluid_rates, n_switches, n_terms
   implicit none
   private
   public :: explicit_euler, diffusion_dt_limit, cfl_time_step, plate_time_steps
+  public :: leapfrog, predictor_corrector, fluid_time_steps
+
+  !> Why fluid_time_steps returned: the steps asked for were taken, the run reached
+  !> t_end, a snapshot is due, or the next time step is not finite or below the floor
+  !> (not taken: the caller's step 13 says which field went bad).
+  integer, parameter, public :: stop_steps = 0, stop_end = 1, stop_output = 2, stop_bad_dt = 3
+
+  !> The walls as planes n . X = d of a fluid case (Fig. 5), and whether the particles
+  !> that cross one are reflected back (walls of type reflection, or the backstop).
+  type, public :: planes_t
+    real(dp), allocatable :: normal(:, :), offset(:)
+    real(dp) :: restitution = 1.0_dp
+    logical :: reflecting = .false.
+  end type planes_t
 
   !> The safety factors of the viscous and body-force limits of the CFL step
   !> (Morris, Fox & Zhu 1997; Monaghan 1992)
@@ -19,10 +38,11 @@ contains
   !> $T_a^{m+1} = T_a^m + \Delta t \, (dT_a/dt)^m$.
   !> Only the particles passed in are advanced: the caller passes the real
   !> particles, so virtual ones keep their prescribed values.
-  pure subroutine explicit_euler(dt, rate, q)
+  !> It is elemental: one call advances an array of any shape, value by value.
+  pure elemental subroutine explicit_euler(dt, rate, q)
     real(dp), intent(in) :: dt           !< time step, s
-    real(dp), intent(in) :: rate(:)      !< dq/dt
-    real(dp), intent(inout) :: q(:)      !< the quantity advanced (same size as rate)
+    real(dp), intent(in) :: rate         !< dq/dt
+    real(dp), intent(inout) :: q         !< the quantity advanced
     q = q + dt * rate
   end subroutine explicit_euler
 
@@ -134,5 +154,240 @@ contains
       end if
     end if
   end subroutine cfl_time_step
+
+  !> The leap-frog of Liu & Liu (2003), one step: v and rho live at half steps, x at
+  !> whole steps. With a(n) and drho(n) from steps 2 to 10 at x(n) (the caller's
+  !> `fluid_evaluate`, before this call):
+  !> $$\mathbf{v}^{n+1/2} = \mathbf{v}^{n-1/2} + \tfrac{1}{2}(\Delta t^{n-1} + \Delta t^n)\, \mathbf{a}^n,\qquad
+  !>   X^{n+1} = X^n + \Delta t^n\, \mathbf{v}^{n+1/2},$$
+  !> ($\mathbf{v}^{-1/2} = \mathbf{v}^0$, $\Delta t^{-1} = 0$), rho likewise, and the
+  !> prediction at the whole step that the next evaluation reads:
+  !> $\mathbf{v}^{n+1} = \mathbf{v}^{n+1/2} + \tfrac{1}{2}\Delta t^n \mathbf{a}^n$.
+  !> Each line is one explicit_euler. Walls as planes reflect the half-step velocity.
+  pure subroutine leapfrog(dt, continuity, walls, x, v, a, rho, drho, v_half, rho_half, dt_prev, &
+                           started, bounces)
+    real(dp), intent(in) :: dt                            !< the step, s
+    logical, intent(in) :: continuity                     !< rho integrated (Eq. 9)
+    type(planes_t), intent(in) :: walls                   !< walls as planes, if any
+    real(dp), contiguous, intent(inout) :: x(:, :), v(:, :)  !< fluid positions, velocities
+    real(dp), contiguous, intent(in) :: a(:, :), drho(:)  !< dv/dt, d rho/dt at x(n)
+    real(dp), contiguous, intent(inout) :: rho(:)         !< fluid densities
+    real(dp), contiguous, intent(inout) :: v_half(:, :), rho_half(:)  !< half-step values
+    real(dp), intent(inout) :: dt_prev                    !< the step before
+    logical, intent(inout) :: started                     !< half-step values set
+    integer, intent(inout) :: bounces                     !< reflections off the planes
+    real(dp) :: kick
+    if (.not. started) then            ! the first step (a resumed run restores them)
+      v_half = v
+      rho_half = rho
+      dt_prev = 0.0_dp
+      started = .true.
+    end if
+    kick = 0.5_dp * (dt_prev + dt)
+    call explicit_euler(kick, a, v_half)                 ! v(n+1/2) = v(n-1/2) + kick a(n)
+    if (continuity) call explicit_euler(kick, drho, rho_half)  ! rho(n+1/2), likewise
+    call explicit_euler(dt, v_half, x)                   ! x(n+1) = x(n) + dt v(n+1/2)
+    v = v_half                         ! the walls as planes reflect the half-step velocity
+    call reflect(walls, x, v, bounces)
+    v_half = v
+    call explicit_euler(0.5_dp * dt, a, v)               ! v(n+1) ~ v(n+1/2) + dt/2 a(n)
+    if (continuity) then
+      rho = rho_half
+      call explicit_euler(0.5_dp * dt, drho, rho)        ! rho(n+1) ~ rho(n+1/2) + dt/2 drho(n)
+    end if
+    dt_prev = dt
+  end subroutine leapfrog
+
+  !> The predictor of Monaghan's (1989) predictor-corrector: half a step with the
+  !> last rates, $X^{1/2} = X^0 + \tfrac{\Delta t}{2}\mathbf{v}^0$,
+  !> $\mathbf{v}^{1/2} = \mathbf{v}^0 + \tfrac{\Delta t}{2}\mathbf{a}^0$, rho likewise;
+  !> the caller then evaluates steps 2 to 10 there, and `predictor_corrector` takes the
+  !> whole step with those rates. The state at the step's start is kept in x0, v0, rho0.
+  pure subroutine predictor(dt, continuity, walls, x, v, a, rho, drho, x0, v0, rho0, bounces)
+    real(dp), intent(in) :: dt
+    logical, intent(in) :: continuity
+    type(planes_t), intent(in) :: walls
+    real(dp), contiguous, intent(inout) :: x(:, :), v(:, :), rho(:)
+    real(dp), contiguous, intent(in) :: a(:, :), drho(:)
+    real(dp), contiguous, intent(out) :: x0(:, :), v0(:, :), rho0(:)
+    integer, intent(inout) :: bounces
+    x0 = x
+    v0 = v
+    rho0 = rho
+    call explicit_euler(0.5_dp * dt, v, x)               ! x(1/2) = x0 + dt/2 v0
+    call explicit_euler(0.5_dp * dt, a, v)               ! v(1/2) = v0 + dt/2 a0
+    if (continuity) call explicit_euler(0.5_dp * dt, drho, rho)  ! rho(1/2) = rho0 + dt/2 drho0
+    call reflect(walls, x, v, bounces)
+  end subroutine predictor
+
+  !> The corrector of Monaghan's (1989) predictor-corrector, with a(1/2) and drho(1/2)
+  !> evaluated at the predictor's half step:
+  !> $$\mathbf{v}^1 = \mathbf{v}^0 + \Delta t\, \mathbf{a}^{1/2},\qquad
+  !>   X^1 = X^0 + \Delta t\, (\mathbf{v}^0 + \tfrac{\Delta t}{2}\mathbf{a}^{1/2}),\qquad
+  !>   \rho^1 = \rho^0 + \Delta t\, (d\rho/dt)^{1/2}.$$
+  pure subroutine predictor_corrector(dt, continuity, walls, x, v, a, rho, drho, x0, v0, rho0, &
+                                      bounces)
+    real(dp), intent(in) :: dt
+    logical, intent(in) :: continuity
+    type(planes_t), intent(in) :: walls
+    real(dp), contiguous, intent(inout) :: x(:, :), v(:, :), rho(:)
+    real(dp), contiguous, intent(in) :: a(:, :), drho(:), x0(:, :), v0(:, :), rho0(:)
+    integer, intent(inout) :: bounces
+    v = v0
+    call explicit_euler(0.5_dp * dt, a, v)               ! corrector: v0 + dt/2 a(1/2) ...
+    x = x0
+    call explicit_euler(dt, v, x)                        !   x1 = x0 + dt (v0 + dt/2 a(1/2))
+    call explicit_euler(0.5_dp * dt, a, v)               !   v1 = v0 + dt a(1/2)
+    if (continuity) then
+      rho = rho0
+      call explicit_euler(dt, drho, rho)                 !   rho1 = rho0 + dt drho(1/2)
+    end if
+    call reflect(walls, x, v, bounces)
+  end subroutine predictor_corrector
+
+  !> Step 2 for walls as planes (Fig. 5), when the case has them: reflect the fluid
+  !> particles that crossed one (sph_boundaries::reflect_planes).
+  pure subroutine reflect(walls, x, v, bounces)
+    type(planes_t), intent(in) :: walls
+    real(dp), contiguous, intent(inout) :: x(:, :), v(:, :)
+    integer, intent(inout) :: bounces
+    integer :: n_bounces
+    if (.not. walls%reflecting) return
+    call reflect_planes(walls%normal, walls%offset, walls%restitution, x, v, n_bounces)
+    bounces = bounces + n_bounces
+  end subroutine reflect
+
+  !> The loop of Fig. 8 for a fluid, up to n_steps steps in one call, each step as the
+  !> loop takes it one at a time: 11 the time step (`cfl_time_step`, or `fixed_dt`),
+  !> the integrator (`leapfrog`, or `predictor` and `predictor_corrector`) with steps 2
+  !> to 10 (sph_momentum::fluid_evaluate: the search and the rates) where its scheme
+  !> needs them, and the deepest particle behind a wall plane. It stops early when the
+  !> run reaches t_end, when t reaches t_output (a snapshot is due) or before a step
+  !> whose time step is not finite (or, with `check`, below dt_floor).
+  !> Not pure: it reads the clock, to book the time of the search, of the rates and of
+  !> the rest (`seconds`: search, rates, the rest). `ran` says which terms the evaluations
+  !> computed (sph_momentum's list).
+  subroutine fluid_time_steps(use_leapfrog, continuity, grid, r_cut, n_searched, n_sph, fused, &
+                              switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
+                              av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
+                              courant, nu_cfl, fixed_dt, dt_floor, check, t_end, t_output, &
+                              normal, offset, restitution, reflecting, x, v, m, rho, p, dvdt, &
+                              drhodt, v_visc, v_half, rho_half, &
+                              dt_prev, started, x0, v0, rho0_step, n_steps, t, steps, dt_taken, &
+                              dt_limits, dt_range, bounces, pair_steps, n_pairs, penetration, &
+                              stopped, ran, seconds, status)
+    logical, intent(in) :: use_leapfrog, continuity, grid, fused, check
+    real(dp), intent(in) :: r_cut                       !< support radius k*h
+    integer, intent(in) :: n_searched, n_sph, kernel_id, n_fluid
+    logical, intent(in) :: switch(n_switches)           !< sph_momentum's switches
+    real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta, volume
+    real(dp), intent(in) :: w_self, lj_d, lj_r0
+    real(dp), contiguous, intent(in) :: g(:), g_body(:)
+    real(dp), intent(in) :: courant, nu_cfl, fixed_dt, dt_floor  !< the time step's rules
+    real(dp), intent(in) :: t_end, t_output             !< the run's end, the next snapshot
+    real(dp), contiguous, intent(in) :: normal(:, :), offset(:)  !< the walls as planes
+    real(dp), intent(in) :: restitution                 !< of a reflection
+    logical, intent(in) :: reflecting                   !< reflect what crosses a plane
+    real(dp), contiguous, intent(inout) :: x(:, :), v(:, :), m(:), rho(:), p(:)  !< all particles
+    real(dp), contiguous, intent(inout) :: dvdt(:, :), drhodt(:), v_visc(:, :)
+    real(dp), contiguous, intent(inout) :: v_half(:, :), rho_half(:)  !< leap-frog state
+    real(dp), intent(inout) :: dt_prev
+    logical, intent(inout) :: started
+    real(dp), contiguous, intent(inout) :: x0(:, :), v0(:, :), rho0_step(:)  !< corrector's
+    integer, intent(in) :: n_steps                      !< the most steps to take
+    real(dp), intent(inout) :: t                        !< simulated time
+    integer, intent(inout) :: steps                     !< steps taken by the run
+    real(dp), intent(out) :: dt_taken                   !< the last step
+    integer, intent(inout) :: dt_limits(0:3)            !< steps set by each limit
+    real(dp), intent(inout) :: dt_range(2)              !< smallest and largest dt
+    integer, intent(inout) :: bounces                   !< reflections off the planes
+    real(dp), intent(inout) :: pair_steps               !< SPH pairs summed over the steps
+    integer, intent(inout) :: n_pairs                   !< SPH pairs of the last evaluation
+    real(dp), intent(inout) :: penetration              !< deepest behind a plane, m
+    integer, intent(out) :: stopped                     !< stop_steps ... stop_bad_dt
+    integer, intent(inout) :: ran(n_terms)              !< terms evaluated (or-ed in)
+    real(dp), intent(inout) :: seconds(3)               !< search + rates, -, the rest
+    integer, intent(out) :: status                      !< from the search or the rates
+    type(pair_store) :: store
+    type(planes_t) :: walls
+    integer :: k, limit, nf, ran_now(n_terms)
+    integer(int64) :: tick0, tick1, rate
+    real(dp) :: dt
+    nf = n_fluid
+    stopped = stop_steps
+    status = status_ok
+    walls = planes_t(normal, offset, restitution, reflecting)
+    dt_taken = 0.0_dp
+    call system_clock(tick0, rate)
+    do k = 1, n_steps
+      ! 11 the time step, from the rates of the last evaluation
+      if (fixed_dt > 0.0_dp) then
+        dt = fixed_dt
+        limit = 0
+      else
+        call cfl_time_step(courant, h, c0, nu_cfl, v(:, :nf), dvdt(:, :nf), dt, limit)
+      end if
+      if (.not. dt == dt .or. (check .and. .not. dt >= dt_floor)) then
+        stopped = stop_bad_dt               ! step 13 names what went bad; nothing taken
+        dt_taken = dt
+        exit
+      end if
+      dt_limits(limit) = dt_limits(limit) + 1
+      dt_range = [min(dt_range(1), dt), max(dt_range(2), dt)]
+      dt = min(dt, t_end - t)
+      if (use_leapfrog) then
+        call evaluate()
+        if (status /= status_ok) return
+        call leapfrog(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), rho(:nf), &
+                      drhodt(:nf), v_half, rho_half, dt_prev, started, bounces)
+      else
+        call predictor(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), rho(:nf), &
+                       drhodt(:nf), x0, v0, rho0_step, bounces)
+        call evaluate()
+        if (status /= status_ok) return
+        call predictor_corrector(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), &
+                                 rho(:nf), drhodt(:nf), x0, v0, rho0_step, bounces)
+      end if
+      steps = steps + 1
+      t = t + dt
+      dt_taken = dt
+      pair_steps = pair_steps + real(n_pairs, dp)
+      penetration = max(penetration, plane_depth(walls%normal, walls%offset, x(:, :nf)))
+      if (.not. t < t_end - 1.0e-12_dp) then
+        stopped = stop_end
+        exit
+      end if
+      if (.not. t < t_output - 1.0e-12_dp) then
+        stopped = stop_output
+        exit
+      end if
+    end do
+    call system_clock(tick1)
+    seconds(3) = seconds(3) + real(tick1 - tick0, dp) / real(rate, dp)
+  contains
+    !> Steps 3, then 2 and 4 to 10: the search (timed in seconds(1)) and the rates
+    !> (seconds(2)), the time of both taken out of the rest (seconds(3)).
+    subroutine evaluate()
+      integer(int64) :: e0, e1, e2
+      integer :: top
+      call system_clock(e0)
+      call search_pairs(store, grid, x(:, :n_searched), r_cut, n_fluid, n_sph, status)
+      call system_clock(e1)
+      if (status /= status_ok) return
+      top = size(store%pair_i)
+      call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
+                       av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, &
+                       rho, p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
+                       store%pair_i(top - store%n_far + 1:), &
+                       store%pair_j(top - store%n_far + 1:), store%w(:store%n_near), &
+                       store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, status)
+      call system_clock(e2)
+      seconds(1) = seconds(1) + real(e1 - e0, dp) / real(rate, dp)
+      seconds(2) = seconds(2) + real(e2 - e1, dp) / real(rate, dp)
+      seconds(3) = seconds(3) - real(e2 - e0, dp) / real(rate, dp)
+      ran = max(ran, ran_now)
+      n_pairs = store%n_near
+    end subroutine evaluate
+  end subroutine fluid_time_steps
 
 end module sph_integration

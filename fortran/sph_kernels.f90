@@ -11,7 +11,8 @@ module sph_kernels
   private
   public :: lucy_quartic, cubic_spline, new_quartic, quintic_spline, wendland_quintic
   public :: n_kernels, support_factor, kernel_is_defined, kernel, pair_kernels, neighbour_kernels
-  public :: lattice_moments, interpolate_at_points
+  public :: lattice_moments, interpolate_at_points, kernel_and_factor, kernel_alpha
+  public :: block_kernels
 
   !> Kernel identifiers, in the order the paper lists them (Section 3).
   integer, parameter :: lucy_quartic = 1      !< Lucy (1977) quartic, support h
@@ -121,44 +122,98 @@ contains
     df = 0.0_dp
     select case (id)
     case (lucy_quartic)
-      if (rr < 1.0_dp) then
-        f = (1.0_dp + 3.0_dp * rr) * (1.0_dp - rr)**3
-        df = -12.0_dp * rr * (1.0_dp - rr)**2
-      end if
+      call lucy_shape(rr, f, df)
     case (cubic_spline)
-      if (rr < 1.0_dp) then
-        f = 2.0_dp / 3.0_dp - rr**2 + 0.5_dp * rr**3
-        df = -2.0_dp * rr + 1.5_dp * rr**2
-      else if (rr < 2.0_dp) then
-        f = (2.0_dp - rr)**3 / 6.0_dp
-        df = -0.5_dp * (2.0_dp - rr)**2
-      end if
+      call cubic_shape(rr, f, df)
     case (new_quartic)
-      if (rr < 2.0_dp) then
-        f = 2.0_dp / 3.0_dp - 9.0_dp / 8.0_dp * rr**2 + 19.0_dp / 24.0_dp * rr**3 &
-            - 5.0_dp / 32.0_dp * rr**4
-        df = -9.0_dp / 4.0_dp * rr + 19.0_dp / 8.0_dp * rr**2 - 5.0_dp / 8.0_dp * rr**3
-      end if
+      call new_quartic_shape(rr, f, df)
     case (quintic_spline)
-      if (rr < 3.0_dp) then
-        f = (3.0_dp - rr)**5
-        df = -5.0_dp * (3.0_dp - rr)**4
-      end if
-      if (rr < 2.0_dp) then
-        f = f - 6.0_dp * (2.0_dp - rr)**5
-        df = df + 30.0_dp * (2.0_dp - rr)**4
-      end if
-      if (rr < 1.0_dp) then
-        f = f + 15.0_dp * (1.0_dp - rr)**5
-        df = df - 75.0_dp * (1.0_dp - rr)**4
-      end if
+      call quintic_shape(rr, f, df)
     case (wendland_quintic)
-      if (rr < 2.0_dp) then
-        f = (1.0_dp - 0.5_dp * rr)**4 * (2.0_dp * rr + 1.0_dp)
-        df = -5.0_dp * rr * (1.0_dp - 0.5_dp * rr)**3
-      end if
+      call wendland_shape(rr, f, df)
     end select
   end subroutine kernel_shape
+
+  !> Lucy (1977): $f = (1 + 3R)(1 - R)^3$ for R < 1.
+  pure elemental subroutine lucy_shape(rr, f, df)
+    real(dp), intent(in) :: rr
+    real(dp), intent(out) :: f, df
+    f = 0.0_dp
+    df = 0.0_dp
+    if (rr < 1.0_dp) then
+      f = (1.0_dp + 3.0_dp * rr) * (1.0_dp - rr)**3
+      df = -12.0_dp * rr * (1.0_dp - rr)**2
+    end if
+  end subroutine lucy_shape
+
+  !> Cubic spline, Eq. (3): $f = 2/3 - R^2 + R^3/2$ (R < 1), $(2 - R)^3/6$ (1 <= R < 2).
+  pure elemental subroutine cubic_shape(rr, f, df)
+    real(dp), intent(in) :: rr
+    real(dp), intent(out) :: f, df
+    f = 0.0_dp
+    df = 0.0_dp
+    if (rr < 1.0_dp) then
+      f = 2.0_dp / 3.0_dp - rr**2 + 0.5_dp * rr**3
+      df = -2.0_dp * rr + 1.5_dp * rr**2
+    else if (rr < 2.0_dp) then
+      f = (2.0_dp - rr)**3 / 6.0_dp
+      df = -0.5_dp * (2.0_dp - rr)**2
+    end if
+  end subroutine cubic_shape
+
+  !> New quartic (Liu, Liu & Lam 2003): $f = 2/3 - 9R^2/8 + 19R^3/24 - 5R^4/32$ (R < 2).
+  pure elemental subroutine new_quartic_shape(rr, f, df)
+    real(dp), intent(in) :: rr
+    real(dp), intent(out) :: f, df
+    f = 0.0_dp
+    df = 0.0_dp
+    if (rr < 2.0_dp) then
+      f = 2.0_dp / 3.0_dp - 9.0_dp / 8.0_dp * rr**2 + 19.0_dp / 24.0_dp * rr**3 &
+          - 5.0_dp / 32.0_dp * rr**4
+      df = -9.0_dp / 4.0_dp * rr + 19.0_dp / 8.0_dp * rr**2 - 5.0_dp / 8.0_dp * rr**3
+    end if
+  end subroutine new_quartic_shape
+
+  !> Quintic spline (Morris et al. 1997): $f = (3-R)^5_+ - 6(2-R)^5_+ + 15(1-R)^5_+$.
+  pure elemental subroutine quintic_shape(rr, f, df)
+    real(dp), intent(in) :: rr
+    real(dp), intent(out) :: f, df
+    f = 0.0_dp
+    df = 0.0_dp
+    if (rr < 3.0_dp) then
+      f = (3.0_dp - rr)**5
+      df = -5.0_dp * (3.0_dp - rr)**4
+    end if
+    if (rr < 2.0_dp) then
+      f = f - 6.0_dp * (2.0_dp - rr)**5
+      df = df + 30.0_dp * (2.0_dp - rr)**4
+    end if
+    if (rr < 1.0_dp) then
+      f = f + 15.0_dp * (1.0_dp - rr)**5
+      df = df - 75.0_dp * (1.0_dp - rr)**4
+    end if
+  end subroutine quintic_shape
+
+  !> Wendland C2 quintic (Wendland 1995): $f = (1 - R/2)^4 (2R + 1)$ (R < 2).
+  pure elemental subroutine wendland_shape(rr, f, df)
+    real(dp), intent(in) :: rr
+    real(dp), intent(out) :: f, df
+    f = 0.0_dp
+    df = 0.0_dp
+    if (rr < 2.0_dp) then
+      f = (1.0_dp - 0.5_dp * rr)**4 * (2.0_dp * rr + 1.0_dp)
+      df = -5.0_dp * rr * (1.0_dp - 0.5_dp * rr)**3
+    end if
+  end subroutine wendland_shape
+
+  !> The normalisation alpha_d = c_d / h^dim of kernel `id` (see `kernel`), 0 for an
+  !> unknown kernel or dimension.
+  pure elemental real(dp) function kernel_alpha(id, dim, h) result(alpha)
+    integer, intent(in) :: id, dim   !< kernel identifier, dimensions
+    real(dp), intent(in) :: h        !< smoothing length
+    alpha = 0.0_dp
+    if (kernel_is_defined(id, dim)) alpha = normalisation(id, dim) / h**dim
+  end function kernel_alpha
 
   !> Kernel values for every pair of a pair list, computed once per search
   !> (as Liu & Liu's search routines store w and dwdx per pair):
@@ -174,17 +229,20 @@ contains
     integer, contiguous, intent(in) :: pair_j(:)   !< second particle of each pair
     real(dp), contiguous, intent(out) :: w(:)      !< W_ab
     real(dp), contiguous, intent(out) :: f(:)      !< F_ab = (1/r) dW/dr
-    integer :: k, d
-    real(dp) :: alpha, inv_h, r2
-    alpha = 0.0_dp
-    if (kernel_is_defined(id, size(x, 1))) alpha = normalisation(id, size(x, 1)) / h**size(x, 1)
+    integer, parameter :: block = 256              ! pairs whose distances are taken together
+    integer :: first, last, k, d
+    real(dp) :: alpha, inv_h, r2(block)
+    alpha = kernel_alpha(id, size(x, 1), h)
     inv_h = 1.0_dp / h
-    do k = 1, size(pair_i)
-      r2 = 0.0_dp  ! |X_a - X_b|^2
-      do d = 1, size(x, 1)
-        r2 = r2 + (x(d, pair_i(k)) - x(d, pair_j(k)))**2
+    do first = 1, size(pair_i), block
+      last = min(first + block - 1, size(pair_i))
+      do k = first, last
+        r2(k - first + 1) = 0.0_dp  ! |X_a - X_b|^2
+        do d = 1, size(x, 1)
+          r2(k - first + 1) = r2(k - first + 1) + (x(d, pair_i(k)) - x(d, pair_j(k)))**2
+        end do
       end do
-      call kernel_and_factor(id, alpha, inv_h, sqrt(r2), w(k), f(k))
+      call block_kernels(id, alpha, inv_h, r2(:last - first + 1), w(first:last), f(first:last))
     end do
   end subroutine pair_kernels
 
@@ -201,8 +259,7 @@ contains
     integer :: a, k
 
     real(dp) :: alpha, inv_h
-    alpha = 0.0_dp
-    if (kernel_is_defined(id, size(x, 1))) alpha = normalisation(id, size(x, 1)) / h**size(x, 1)
+    alpha = kernel_alpha(id, size(x, 1), h)
     inv_h = 1.0_dp / h
     do a = 1, size(start) - 1
       do k = start(a), start(a + 1) - 1
@@ -212,18 +269,76 @@ contains
     end do
   end subroutine neighbour_kernels
 
-  !> W and F = (1/r) dW/dr at the distance r, given alpha_d and 1/h (computed
-  !> once per list); F = 0 when r = 0.
+  !> The kernel of one pair, Eq. (3) and its family (see `kernel`): $W_{ab} = W(r_{ab}, h)$ and
+  !> $F_{ab} = \frac{1}{r_{ab}}\frac{\partial W}{\partial r}(r_{ab}, h)$, so that
+  !> $\nabla_a W_{ab} = X_{ab} F_{ab}$; alpha_d (`kernel_alpha`) and 1/h are computed
+  !> once per list. F = 0 when r = 0.
   pure elemental subroutine kernel_and_factor(id, alpha, inv_h, r, w, f)
     integer, intent(in) :: id
     real(dp), intent(in) :: alpha, inv_h, r
     real(dp), intent(out) :: w, f
     real(dp) :: shape, slope
     call kernel_shape(id, r * inv_h, shape, slope)
+    call weight_and_factor(alpha, inv_h, r, shape, slope, w, f)
+  end subroutine kernel_and_factor
+
+  !> W = alpha_d f(R) and F = alpha_d f'(R) / (h r) from the shape at R = r/h; F = 0 at r = 0.
+  pure elemental subroutine weight_and_factor(alpha, inv_h, r, shape, slope, w, f)
+    real(dp), intent(in) :: alpha, inv_h, r, shape, slope
+    real(dp), intent(out) :: w, f
     w = alpha * shape
     f = 0.0_dp
     if (r > 0.0_dp) f = alpha * inv_h * slope / r
-  end subroutine kernel_and_factor
+  end subroutine weight_and_factor
+
+  !> `kernel_and_factor` for a block of pairs at once, from their squared distances:
+  !> the kernel is chosen once for the block, and each pair's square root and
+  !> division do not wait on another pair's, so that they overlap (or share a
+  !> vector instruction). The numbers are those of kernel_and_factor, bit for bit.
+  pure subroutine block_kernels(id, alpha, inv_h, r2, w, f)
+    integer, intent(in) :: id                    !< kernel identifier
+    real(dp), intent(in) :: alpha, inv_h         !< alpha_d and 1/h
+    real(dp), contiguous, intent(in) :: r2(:)    !< |X_ab|^2 per pair
+    real(dp), contiguous, intent(out) :: w(:)    !< W_ab
+    real(dp), contiguous, intent(out) :: f(:)    !< F_ab
+    real(dp) :: r, shape, slope
+    integer :: k
+    select case (id)
+    case (lucy_quartic)
+      do k = 1, size(r2)
+        r = sqrt(r2(k))
+        call lucy_shape(r * inv_h, shape, slope)
+        call weight_and_factor(alpha, inv_h, r, shape, slope, w(k), f(k))
+      end do
+    case (cubic_spline)
+      do k = 1, size(r2)
+        r = sqrt(r2(k))
+        call cubic_shape(r * inv_h, shape, slope)
+        call weight_and_factor(alpha, inv_h, r, shape, slope, w(k), f(k))
+      end do
+    case (new_quartic)
+      do k = 1, size(r2)
+        r = sqrt(r2(k))
+        call new_quartic_shape(r * inv_h, shape, slope)
+        call weight_and_factor(alpha, inv_h, r, shape, slope, w(k), f(k))
+      end do
+    case (quintic_spline)
+      do k = 1, size(r2)
+        r = sqrt(r2(k))
+        call quintic_shape(r * inv_h, shape, slope)
+        call weight_and_factor(alpha, inv_h, r, shape, slope, w(k), f(k))
+      end do
+    case (wendland_quintic)
+      do k = 1, size(r2)
+        r = sqrt(r2(k))
+        call wendland_shape(r * inv_h, shape, slope)
+        call weight_and_factor(alpha, inv_h, r, shape, slope, w(k), f(k))
+      end do
+    case default
+      w = 0.0_dp
+      f = 0.0_dp
+    end select
+  end subroutine block_kernels
 
   !> The two moments of a kernel over a square 2D lattice of spacing dx = 1
   !> (particle volume 1), that decide how well it reads a field on the

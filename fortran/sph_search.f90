@@ -14,7 +14,17 @@ module sph_search
                         allocation_status
   implicit none
   private
-  public :: direct_search, grid_search, neighbour_lists, split_pairs
+  public :: direct_search, grid_search, neighbour_lists, split_pairs, search_pairs
+
+  !> A pair list that a time loop keeps from step to step (inside the core only: the
+  !> facade passes plain arrays). The SPH pairs are pair_i/pair_j(1 : n_near), the pairs
+  !> beyond the split (fluid with the type I contour) the last n_far entries; w and f
+  !> have room for the kernel values of every pair.
+  type, public :: pair_store
+    integer, allocatable :: pair_i(:), pair_j(:)
+    real(dp), allocatable :: w(:), f(:)
+    integer :: n_near = 0, n_far = 0
+  end type pair_store
 
   !> The most pairs a list may count: its counter and the caller's sizes are 32-bit
   integer(int64), parameter :: max_pairs = int(huge(1), int64)
@@ -24,7 +34,8 @@ contains
   !> Direct search (Fig. 3a; Liu & Liu 2003, routine direct_find): every pair
   !> of particles is tested, O(N^2) distance evaluations:
   !> $(a, b) \in \mathcal{P} \iff |X_a - X_b|^2 < r_{cut}^2$.
-  pure subroutine direct_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active)
+  pure subroutine direct_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, n_split, &
+                                n_far)
     real(dp), intent(in) :: x(:, :)        !< positions x(dim, n)
     real(dp), intent(in) :: r_cut          !< support radius k*h
     integer, intent(out) :: pair_i(:)      !< first particle of each pair
@@ -32,12 +43,15 @@ contains
     integer, intent(out) :: n_pairs        !< pairs found (also when the list overflows)
     integer, intent(out) :: status         !< status_ok, status_overflow or status_bad_argument
     integer, intent(in), optional :: n_active  !< pairs need a particle <= n_active (default: all)
-    integer :: a, b, n, n_act
-    integer(int64) :: counted
+    integer, intent(in), optional :: n_split   !< pairs beyond it at the end (grid_search)
+    integer, intent(out), optional :: n_far    !< pairs written at the end
+    integer :: a, b, n, n_act, split, capacity, slot
+    integer(int64) :: counted, far
     real(dp) :: r2_cut
 
     n = size(x, 2)
     n_pairs = 0
+    if (present(n_far)) n_far = 0
     status = status_ok
     if (.not. (r_cut > 0.0_dp .and. r_cut <= huge(r_cut)) .or. .not. all(ieee_is_finite(x))) then
       status = status_bad_argument  ! a NaN or an infinity: no cell, no distance means anything
@@ -46,19 +60,32 @@ contains
     r2_cut = r_cut**2
     n_act = n
     if (present(n_active)) n_act = max(0, min(n, n_active))
+    split = n
+    if (present(n_split)) split = max(0, min(n, n_split))
+    capacity = min(size(pair_i), size(pair_j))
     counted = 0
+    far = 0
     do a = 1, n_act
       do b = a + 1, n
         if (sum((x(:, a) - x(:, b))**2) < r2_cut) then
-          counted = counted + 1
-          if (counted <= size(pair_i) .and. counted <= size(pair_j)) then
-            pair_i(counted) = a
-            pair_j(counted) = b
+          if (counted + far < capacity) then
+            slot = int(merge(capacity - far, counted + 1, b > split))
+            pair_i(slot) = a
+            pair_j(slot) = b
+          end if
+          if (b > split) then
+            far = far + 1
+          else
+            counted = counted + 1
           end if
         end if
       end do
     end do
-    call count_status(counted, min(size(pair_i), size(pair_j)), n_pairs, status)
+    call count_status(counted + far, capacity, n_pairs, status)
+    if (status == status_ok) then
+      n_pairs = int(counted)
+      if (present(n_far)) n_far = int(far)
+    end if
   end subroutine direct_search
 
   !> n_pairs and the status from a 64-bit count of the pairs and the list's room:
@@ -86,8 +113,13 @@ contains
   !> neighbouring cells of larger index, so that every pair is seen once.
   !> The sort keeps the particles of a cell in ascending order, so a fixed
   !> particle (beyond n_active) is only tested against the active ones, which
-  !> come first in every cell.
-  pure subroutine grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active)
+  !> come first in every cell; a fixed particle farther than r_cut from the box
+  !> around the active ones can meet none of them and is not gridded at all.
+  !> With `n_split`, a pair that reaches beyond particle n_split (a fluid particle
+  !> with a type I contour particle) is written from the end of the list instead:
+  !> the last `n_far` entries, so that the two kinds of pair come apart in one pass.
+  pure subroutine grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, n_split, &
+                              n_far)
     real(dp), intent(in) :: x(:, :)        !< positions x(dim, n)
     real(dp), intent(in) :: r_cut          !< support radius k*h
     integer, intent(out) :: pair_i(:)      !< first particle of each pair
@@ -95,18 +127,22 @@ contains
     integer, intent(out) :: n_pairs        !< pairs found (also when the list overflows)
     integer, intent(out) :: status         !< status_ok, status_overflow or status_no_memory
     integer, intent(in), optional :: n_active  !< pairs need a particle <= n_active (default: all)
-    integer :: dim, n, d, a, b, p, q, c, c2, ierr, n_act, capacity, q_end
+    integer, intent(in), optional :: n_split   !< pairs beyond it at the end (default: none)
+    integer, intent(out), optional :: n_far    !< pairs written at the end
+    integer :: dim, n, d, a, b, p, q, c, c2, ierr, n_act, capacity, q_end, split, n_in, slot
     integer :: nc(3), ic(3), jc(3), reach(3), ox, oy, oz
-    integer(int64) :: counted
+    integer(int64) :: counted, far
     real(dp) :: cells
     integer, allocatable :: cell_of(:), first(:), first_fixed(:), order(:)
     real(dp), allocatable :: xs(:, :)
-    real(dp) :: x_min(3), cell_size, r2_cut
+    real(dp) :: x_min(3), x_max(3), lo(3), hi(3), cell_size, r2_cut
+    logical :: close, beyond
     integer, parameter :: max_cells = 50000000
 
     dim = size(x, 1)
     n = size(x, 2)
     n_pairs = 0
+    if (present(n_far)) n_far = 0
     status = status_ok
     if (.not. (r_cut > 0.0_dp .and. r_cut <= huge(r_cut)) .or. dim < 1 .or. dim > 3 .or. &
         .not. all(ieee_is_finite(x))) then
@@ -116,19 +152,48 @@ contains
     if (n < 2) return
     n_act = n
     if (present(n_active)) n_act = max(0, min(n, n_active))
+    if (n_act == 0) return                 ! fixed particles never pair with each other
+    split = n
+    if (present(n_split)) split = max(0, min(n, n_split))
     r2_cut = r_cut**2
     capacity = min(size(pair_i), size(pair_j))
     counted = 0
+    far = 0
     ! Cells a hair larger than r_cut, so that rounding in the cell index can
     ! never put two particles closer than r_cut two cells apart.
     cell_size = r_cut * (1.0_dp + 1.0e-9_dp)
-    x_min = 0.0_dp
+    ! the box of the active particles, widened by r_cut: what a fixed one must be in
+    lo = 0.0_dp
+    hi = 0.0_dp
+    do d = 1, dim
+      lo(d) = minval(x(d, :n_act)) - cell_size
+      hi(d) = maxval(x(d, :n_act)) + cell_size
+    end do
+    allocate (cell_of(n), order(n), stat=ierr)
+    if (ierr /= 0) then
+      status = status_no_memory
+      return
+    end if
+    x_min = huge(1.0_dp)
+    x_max = -huge(1.0_dp)
+    n_in = 0
+    do a = 1, n
+      cell_of(a) = 1
+      if (a > n_act) then
+        do d = 1, dim
+          if (x(d, a) < lo(d) .or. x(d, a) > hi(d)) cell_of(a) = 0  ! out of reach
+        end do
+      end if
+      if (cell_of(a) == 0) cycle
+      n_in = n_in + 1
+      x_min(1:dim) = min(x_min(1:dim), x(:, a))
+      x_max(1:dim) = max(x_max(1:dim), x(:, a))
+    end do
     nc = 1
     reach = 0                              ! neighbouring cells only along the dim axes
     cells = 1.0_dp
     do d = 1, dim                          ! counted in real arithmetic: no integer overflow
-      x_min(d) = minval(x(d, :))
-      cells = cells * ((maxval(x(d, :)) - x_min(d)) / cell_size + 1.0_dp)
+      cells = cells * ((x_max(d) - x_min(d)) / cell_size + 1.0_dp)
       reach(d) = 1
     end do
     if (.not. (cells <= real(max_cells, dp))) then
@@ -136,20 +201,21 @@ contains
       return
     end if
     do d = 1, dim
-      nc(d) = int((maxval(x(d, :)) - x_min(d)) / cell_size) + 1
+      nc(d) = int((x_max(d) - x_min(d)) / cell_size) + 1
     end do
 
-    allocate (cell_of(n), order(n), first(nc(1) * nc(2) * nc(3) + 1), stat=ierr)
-    if (ierr == 0) allocate (first_fixed(size(first) - 1), xs(3, n), stat=ierr)
+    allocate (first(nc(1) * nc(2) * nc(3) + 1), stat=ierr)
+    if (ierr == 0) allocate (first_fixed(size(first) - 1), xs(3, n_in), stat=ierr)
     if (ierr /= 0) then
       status = status_no_memory
       return
     end if
 
-    ! Counting sort of the particles by cell: first(c) .. first(c+1)-1 index
+    ! Counting sort of the gridded particles by cell: first(c) .. first(c+1)-1 index
     ! into `order`, which lists the particles of cell c in ascending order.
     first = 0
     do a = 1, n
+      if (cell_of(a) == 0) cycle
       ic = 0
       do d = 1, dim
         ic(d) = min(int((x(d, a) - x_min(d)) / cell_size), nc(d) - 1)
@@ -163,6 +229,7 @@ contains
     end do
     first_fixed = first(1:size(first) - 1)   ! used as the fill pointer first
     do a = 1, n
+      if (cell_of(a) == 0) cycle
       order(first_fixed(cell_of(a))) = a
       first_fixed(cell_of(a)) = first_fixed(cell_of(a)) + 1
     end do
@@ -177,7 +244,7 @@ contains
     ! the positions in cell order, so that the loops below read memory in
     ! sequence, with three components (zero beyond dim) for a fixed-length sum
     xs = 0.0_dp
-    do p = 1, n
+    do p = 1, n_in
       xs(1:dim, p) = x(:, order(p))
     end do
 
@@ -199,21 +266,30 @@ contains
               q_end = merge(first(c2 + 1), first_fixed(c2), a <= n_act) - 1
               do q = merge(p + 1, first(c2), c2 == c), q_end
                 b = order(q)
-                ! The pair is written in the next free place in any case and
+                ! The pair is written in its next free place in any case and
                 ! counted only when |X_a - X_b| < r_cut: no branch on the
-                ! distance for the processor to mispredict.
-                if (counted < capacity) then
-                  pair_i(counted + 1) = min(a, b)
-                  pair_j(counted + 1) = max(a, b)
+                ! distance for the processor to mispredict. A pair beyond
+                ! n_split goes to the free place at the end.
+                close = sum((xs(1:3, p) - xs(1:3, q))**2) < r2_cut
+                beyond = max(a, b) > split
+                if (counted + far < capacity) then
+                  slot = int(merge(capacity - far, counted + 1, beyond))
+                  pair_i(slot) = min(a, b)
+                  pair_j(slot) = max(a, b)
                 end if
-                counted = counted + merge(1, 0, sum((xs(1:3, p) - xs(1:3, q))**2) < r2_cut)
+                counted = counted + merge(1, 0, close .and. .not. beyond)
+                far = far + merge(1, 0, close .and. beyond)
               end do
             end do
           end do
         end do
       end do
     end do
-    call count_status(counted, capacity, n_pairs, status)
+    call count_status(counted + far, capacity, n_pairs, status)
+    if (status == status_ok) then
+      n_pairs = int(counted)
+      if (present(n_far)) n_far = int(far)
+    end if
   end subroutine grid_search
 
   !> Per-particle neighbour lists from a pair list (compressed rows): the
@@ -303,5 +379,47 @@ contains
     status = status_ok
   end subroutine split_pairs
 
+
+  !> Step 3 into a kept list: the grid or the direct search (Fig. 3) of the pairs of
+  !> particles 1 .. size(x, 2), pairs of two particles beyond n_active left out and those
+  !> reaching beyond n_split written apart (see grid_search). When the list is too small
+  !> it is made a quarter larger than the search needs and the search is run again.
+  pure subroutine search_pairs(store, grid, x, r_cut, n_active, n_split, status)
+    type(pair_store), intent(inout) :: store  !< the list, grown when needed
+    logical, intent(in) :: grid               !< the grid search (else the direct one)
+    real(dp), intent(in) :: x(:, :)           !< positions (dim, n)
+    real(dp), intent(in) :: r_cut             !< support radius k*h
+    integer, intent(in) :: n_active, n_split  !< see grid_search
+    integer, intent(out) :: status            !< status_ok, bad argument or no memory
+    integer :: attempt, needed, ierr
+    if (.not. allocated(store%pair_i)) call grow(store, 16 * size(x, 2), status)
+    do attempt = 1, 2
+      if (grid) then
+        call grid_search(x, r_cut, store%pair_i, store%pair_j, needed, status, n_active, &
+                         n_split, store%n_far)
+      else
+        call direct_search(x, r_cut, store%pair_i, store%pair_j, needed, status, n_active, &
+                           n_split, store%n_far)
+      end if
+      if (status /= status_overflow) exit
+      call grow(store, needed + needed / 4 + 64, ierr)
+      if (ierr /= status_ok) then
+        status = ierr
+        return
+      end if
+    end do
+    store%n_near = merge(needed, 0, status == status_ok)
+    if (status /= status_ok) store%n_far = 0
+  end subroutine search_pairs
+
+  pure subroutine grow(store, capacity, status)
+    type(pair_store), intent(inout) :: store
+    integer, intent(in) :: capacity
+    integer, intent(out) :: status
+    if (allocated(store%pair_i)) deallocate (store%pair_i, store%pair_j, store%w, store%f)
+    allocate (store%pair_i(capacity), store%pair_j(capacity), store%w(capacity), &
+              store%f(capacity), stat=status)
+    status = allocation_status(status)
+  end subroutine grow
 
 end module sph_search

@@ -83,6 +83,7 @@ STAGE_OF_MODULE = {
     "sph_forces": "surface_forces",
     "sph_external": "external_forces",
     "sph_energy": "energy_equation",
+    "sph_momentum": "momentum_equation",
     "sph_corrections": "cspm",
     "sph_integration": "time_integration",
     "sph_accuracy": "accuracy",

@@ -361,17 +361,19 @@ def _refuse_bad_start(check: Callable[[], None], what: str) -> None:
 
 
 def checkpoint_after(case: Case, folder: Path, steps: int) -> Path:
-    """Take ``steps`` steps of ``case`` and write the checkpoint an interrupted run would
+    """Call the problem's ``advance`` ``steps`` times (one step, or the steps to the next
+    record for a loop that runs in Fortran) and write the checkpoint an interrupted run would
     leave in ``folder`` (to look inside one, or to test what resume accepts)."""
-    problem = problem_for(case)
-    loop = Loop(problem, folder)
-    problem.start()
-    _first_output(loop)
-    clock = StageClock()
-    for _ in range(steps):
-        problem.advance(clock)
-        loop.output()
-    loop.save_checkpoint(folder / "checkpoint.npz")
+    with recording():  # an interrupted run's checkpoint carries the record of what ran
+        problem = problem_for(case)
+        loop = Loop(problem, folder)
+        problem.start()
+        _first_output(loop)
+        clock = StageClock()
+        for _ in range(steps):
+            problem.advance(clock)
+            loop.output()
+        loop.save_checkpoint(folder / "checkpoint.npz")
     return folder / "checkpoint.npz"
 
 

@@ -33,6 +33,7 @@ TOGGLE_OF_ROUTINE = {
 """Routines with a toggle of their own."""
 
 SETTING_OF_ROUTINE = {"predictor_corrector": "integrator=predictor_corrector",
+                      "predictor": "integrator=predictor_corrector",
                       "reflect_planes": "boundary=reflection", "summation_density":
                       "density=summation"}
 """The --set that makes a case call a routine no bundled case calls (beyond the toggles)."""
@@ -114,7 +115,8 @@ def routines() -> list[Routine]:
     """Every public routine of the core modules, in the flowchart's order of modules."""
     root = fortran_dir()
     order = ["sph_kernels", "sph_search", "sph_boundaries", "sph_eos", "sph_density",
-             "sph_forces", "sph_external", "sph_energy", "sph_corrections", "sph_integration",
+             "sph_forces", "sph_external", "sph_energy", "sph_momentum", "sph_corrections",
+             "sph_integration",
              "sph_accuracy"]
     found = [r for m in order for r in _parse(root / f"{m}.f90")]
     facade = (root / "sph_facade.f90").read_text(encoding="utf-8")
@@ -168,7 +170,7 @@ PAPER_EQUATIONS: dict[int, tuple[str, str]] = {
     9: ("mass conservation (Table 1, lost in the text)", ""),
     10: ("momentum balance (Table 1, lost in the text)",
          "momentum_balance: the sum of the surface forces (Eqs. 6, 14) and the external ones "
-         "(gravity, walls), each added by its routine"),
+         "(gravity, walls), each term from its own accumulator"),
     11: ("energy conservation (Table 1, lost in the text); for the plate dT/dt = alpha lap T",
          "no routine for the whole equation: no case has flow work, dissipation or heat "
          "sources; the plate keeps its conduction term, Eq. (13)"),
@@ -193,11 +195,7 @@ def equation_text(number: int) -> str:
 PYTHON_ROUTINES = {
     "build_plate": ("problems.heat_plate", "build_plate", "initial_conditions"),
     "build_tank": ("problems.tank", "build_tank", "initial_conditions"),
-    "leapfrog": ("integrators", "LeapFrog", "time_integration"),
-    "predictor_corrector": ("integrators", "PredictorCorrector", "time_integration"),
     "write_snapshot": ("output", "SnapshotWriter", "output"),
-    "check_state": ("problems.tank", "TankRun.check", "accuracy"),
-    "momentum_balance": ("problems.tank", "momentum_balance", "momentum_equation"),
 }
 """The routines of the flowchart that are written in Python (the set-up of the particles,
 the integrators, the output): the name a run's record gives them, their module and object."""

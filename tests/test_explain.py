@@ -60,14 +60,15 @@ def test_cases_are_the_ones_that_really_call_a_routine() -> None:
     # every bundled fluid case has type II walls; the dam break's carry the contour line,
     # whose Lennard-Jones force is the only one of the bundled cases
     assert explain.cases_using(by_name["lennard_jones"]) == ["dam_break"]
-    assert explain.cases_using(by_name["split_pairs"]) == ["dam_break"]
+    # the searches write the contour's pairs apart themselves: no case splits a list after
+    assert explain.cases_using(by_name["split_pairs"]) == []
     assert explain.uses(load_case("still_tank_eos", {"boundary": "type1"}))["lennard_jones"]
-    assert explain.cases_using(by_name["adami_wall_state"]) == ["dam_break", "still_tank",
-                                                                "still_tank_eos"]
+    assert explain.cases_using(by_name["wall_state"]) == ["dam_break", "still_tank",
+                                                          "still_tank_eos"]
     # the still tank switches the density diffusion off (its case file says why)
-    assert explain.cases_using(by_name["density_diffusion_rate"]) == ["dam_break"]
+    assert explain.cases_using(by_name["density_diffusion_pair"]) == ["dam_break"]
     assert explain.uses(load_case("still_tank_eos", {"density_diffusion": True}))[
-        "density_diffusion_rate"]
+        "density_diffusion_pair"]
     assert explain.cases_using(by_name["mirror_temperature"]) == []  # the paper's type I plate
     assert explain.cases_using(by_name["laplacian"]) == ["heat_plate"]
 

@@ -70,8 +70,9 @@ def test_fig9_labels_its_isotherms_and_fig12_has_the_depth_profile(captured,
 def test_the_flowchart_names_the_routines_each_box_calls(captured, tmp_path: Path) -> None:
     explain.plot_flowchart(pysph_edu.load_case("dam_break"), tmp_path / "f.png")
     texts = " ".join(t.get_text() for t in captured[0].axes[0].texts)
-    for name in ("adami_wall_state", "grid_search", "continuity_rate", "density_diffusion_rate",
-                 "pressure_acceleration", "add_gravity", "cfl_time_step"):
+    # the fused pass (the default): each box names the pair functions of its terms
+    for name in ("wall_state", "grid_search", "continuity_pair", "density_diffusion_pair",
+                 "pressure_pair", "add_gravity", "cfl_time_step", "momentum_balance"):
         assert name in texts
     assert "lennard_jones" in texts  # the contour line on the type II walls repels
     boxes = [p for p in captured[0].axes[0].patches if hasattr(p, "get_x")]
@@ -79,7 +80,7 @@ def test_the_flowchart_names_the_routines_each_box_calls(captured, tmp_path: Pat
     assert cspm.get_x() >= captured[0].axes[0].get_xlim()[0]  # inside the axes, not clipped
     explain.plot_flowchart(pysph_edu.load_case("still_tank_eos"), tmp_path / "g.png")
     texts = " ".join(t.get_text() for t in captured[1].axes[0].texts)
-    assert "adami_wall_state" in texts and "lennard_jones" not in texts  # type II layers alone
+    assert "wall_state" in texts and "lennard_jones" not in texts  # type II layers alone
 
 
 def test_index_headings_are_sentences_and_there_is_an_html_page(tmp_path: Path) -> None:

@@ -41,8 +41,8 @@ from ..case import (
 )
 from ..errors import BlowUp, RunFolderError
 from ..export import pysph_application
-from ..integrators import INTEGRATORS, FluidArrays
-from ..kernels import interpolate, kernel, kernel_name, pair_kernels, support_factor
+from ..integrators import IntegratorState
+from ..kernels import interpolate, kernel, kernel_name, support_factor
 from ..output import frames_from
 from ..progress import StageClock
 from ..search import SEARCH_METHODS, PairBuffer, pair_list
@@ -133,6 +133,9 @@ class FluidNumerics:
                                         lambda v: 0.0 < v <= 10.0, "0 < value <= 10")
     search: str = spec("grid", "", "neighbour search (Fig. 3), every step",
                        choices=tuple(SEARCH_METHODS))
+    passes: str = spec("fused", "", "steps 2 and 4 to 10 in one pass over the pairs (fused) or "
+                       "one loop per term (per_equation, as the equations read): the same "
+                       "numbers", choices=("fused", "per_equation"))
 
 
 @dataclass(frozen=True)
@@ -334,6 +337,7 @@ class Constants:
     kernel_id: int
     lj_d: float
     lj_r0: float
+    switches: tuple[NDArray, NDArray]  # fluid_rates' switches and body force (rate_switches)
 
 
 def constants(case: Case, dx: float) -> Constants:
@@ -352,7 +356,8 @@ def constants(case: Case, dx: float) -> Constants:
     return Constants(h=h, r_cut=support_factor(n.kernel) * h, c0=c0, b=b, g=acting,
                      g_removed=removed,
                      w_self=float(w0[0]), kernel_id=KERNEL_IDS[n.kernel],
-                     lj_d=n.lj_strength * p.gravity * g.column_height, lj_r0=n.lj_r0 * dx)
+                     lj_d=n.lj_strength * p.gravity * g.column_height, lj_r0=n.lj_r0 * dx,
+                     switches=rate_switches(case))
 
 
 def _contour(case: Case) -> NDArray:
@@ -431,176 +436,91 @@ def pressure(case: Case, cst: Constants, rho: NDArray) -> NDArray:
     return core.tait_pressure(rho=rho, rho0=phys.rho0, b=cst.b, gamma=phys.gamma)
 
 
-def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDArray,
-             clock: StageClock | None = None) -> int:
-    """Steps 2 to 10 at the current state: accelerations and density rates.
+# What sph_accuracy::check_fluid_state found (its bad_* codes), and fluid_time_steps' stop
+_NON_FINITE = ("position", "velocity", "acceleration", "density", "density rate", "pressure")
+_LEFT_DOMAIN, _DENSITY_DEVIATION = 7, 8
+STOP_BAD_DT = 3
 
-    Fills ``dvdt`` and ``drhodt`` (fluid rows) in place and returns the number
-    of pairs. Summation density (Eq. 4) replaces the fluid densities here.
-    With ``clock``, the time of each stage is booked to it.
-    """
+# The terms fluid_rates reports in ``ran`` (sph_momentum's list, in its order): the routines
+# that evaluated each, in the fused form and in the per-equation form.
+_FUSED_TERMS: tuple[tuple[str, ...], ...] = (
+    ("kernel_and_factor",), ("summation_density",), ("shepard_density",), ("tait_pressure",),
+    ("wall_pressure_pair", "wall_state"), ("continuity_pair",), ("density_diffusion_pair",),
+    ("pressure_pair",), ("cspm_gradient_matrices",), ("apply_cspm",),
+    ("artificial_viscosity_pair",), ("morris_pair",), ("add_gravity",), ("lennard_jones",),
+    ("momentum_balance",))
+_PER_EQUATION_TERMS: tuple[tuple[str, ...], ...] = (
+    ("pair_kernels",), ("summation_density",), ("shepard_density",), ("tait_pressure",),
+    ("adami_wall_state",), ("continuity_rate",), ("density_diffusion_rate",),
+    ("pressure_acceleration",), ("cspm_gradient_matrices",), ("pressure_acceleration_cspm",),
+    ("artificial_viscosity",), ("morris_viscosity",), ("add_gravity",), ("lennard_jones",),
+    ("momentum_balance",))
+
+
+def rate_switches(case: Case) -> tuple[NDArray, NDArray]:
+    """The switches of ``sph_momentum::fluid_rates`` (its ``sw_*`` list, in its order) from
+    the case's [routines] and numerics, and the body force that ``sw_gravity`` adds: g with
+    the full pressure, or, with the modified pressure and external forces off, the
+    hydrostatic part taken out again (-g)."""
     num, r = case.numerics, case.routines
-    nf, x_t = tank.n_fluid, tank.x.T
-    clock = clock if clock is not None else StageClock()
-    # 3 neighbour search (grid, every step; wall-wall pairs left out). It comes before 2:
-    #   the wall particles take their state from the fluid pairs found here. With
-    #   routines.boundary_conditions off there are no walls: the fluid's pairs only.
-    if tank.pairs is None:  # room for about 16 neighbours a particle; grown when needed
-        tank.pairs = PairBuffer(8 * tank.n * tank.x.shape[1])
-    searched = tank.x if r.boundary_conditions else tank.x[:nf]
-    pi, pj = pair_list(searched, cst.r_cut, num.search, n_active=nf, buffer=tank.pairs)
-    n_sph = pi.size
-    if tank.n_sph_particles < tank.n:  # the contour particles only repel (step 8): their pairs
-        _, _, n_sph, status = core.split_pairs(n_first=tank.n_sph_particles, pair_i=pi,
-                                               pair_j=pj)  # last
-        check("split_pairs", status)
-    clock.lap("search")
-    lj_i, lj_j = pi[n_sph:], pj[n_sph:]
-    pi, pj = pi[:n_sph], pj[:n_sph]
-    # 5 kernel definition: W_ab and F_ab = (1/r) dW/dr per SPH pair (before 4: continuity,
-    #   the walls and every force below need them)
-    w, f = pair_kernels(cst.kernel_id, x_t, cst.h, pi, pj, out=(tank.pairs.w, tank.pairs.f))
-    if n_sph == 0:  # f2py passes no empty array: one self-pair with W = F = 0 adds nothing
-        pi = pj = np.ones(1, dtype=np.int32)
-        w = f = np.zeros(1)
-    clock.lap("kernels")
-    # 6 mass conservation, summation density (Eq. 4) only: before 4, which needs this density
-    if num.density == "summation":
-        _mass_conservation(case, cst, tank, pi, pj, w, f, drhodt)
-    clock.lap("density")
-    # 4 pressure: Eq. (8) from the fluid's density
-    if r.pressure:
-        tank.p[:nf] = pressure(case, cst, tank.rho[:nf])
-    clock.lap("pressure")
-    # 2 boundary conditions: type II wall particles take the fluid's pressure (after 4)
-    v_visc_t = _wall_state(case, cst, tank, pi, pj, w)
-    clock.lap("boundaries")
-    # 6 mass conservation, continuity (Eq. 9): after 2, the walls' masses are this state's
-    if num.density == "continuity":
-        _mass_conservation(case, cst, tank, pi, pj, w, f, drhodt)
-    clock.lap("density")
-    # 7 surface forces, 8 external forces, 10 momentum equation: the sum of Eq. (10)
-    momentum_balance(case, cst, tank, (pi, pj, f), (lj_i, lj_j), v_visc_t, dvdt)
-    clock.lap("forces")
-    return int(n_sph)
+    full, modified = num.pressure == "full", num.pressure == "modified"
+    gravity = np.array([0.0, -case.physics.gravity])
+    body = gravity if (r.external_forces and full) else -gravity
+    switches = [
+        num.density == "summation", r.mass_conservation,
+        r.density_diffusion, num.diffusion_form == "fourtakas", r.pressure,
+        num.boundary == "type2" and r.boundary_conditions, num.wall == "no_slip",
+        r.surface_forces, r.artificial_viscosity, r.morris_viscosity, r.cspm,
+        (r.external_forces and full) or (not r.external_forces and modified),
+        r.momentum_equation]
+    return np.array(switches, dtype=np.int32), body
 
 
-def momentum_balance(case: Case, cst: Constants, tank: Tank, pairs: tuple[NDArray, ...],
-                     wall_pairs: tuple[NDArray, NDArray], v_visc_t: NDArray,
-                     dvdt: NDArray) -> None:
-    """Step 10, the momentum balance of Eq. (10), as the sum it is:
+def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDArray) -> int:
+    """Steps 2 to 10 at the current state, in one call of ``sph_momentum::fluid_evaluate``:
+    3 the pair search (wall-wall pairs left out; with routines.boundary_conditions off,
+    the fluid alone), then 2 and 4 to 10 in the loop form of ``numerics.passes``.
 
-        dv_a/dt = - sum_b m_b (P_a/rho_a^2 + P_b/rho_b^2) grad W_ab     7: Eq. (6)
-                  + sum_b m_b Pi_ab grad W_ab                           7: artificial viscosity
-                  + sum_b m_b (2 nu / (rho_a rho_b)) v_ab F_ab          7: Eq. (14), laminar
-                  + g                                                   8: gravity
-                  + sum_b f_LJ(r_ab)                                    8: type I walls
-
-    each term added into ``dvdt`` by its routine, in this order; a term whose flag is off
-    adds nothing, and with routines.momentum_equation off dv/dt = 0.
+    Fills ``dvdt`` and ``drhodt`` in place (fluid rows), the fluid's pressure and the
+    walls' state, and returns the number of SPH pairs. Summation density (Eq. 4) replaces
+    the fluid densities. The time loop calls the same routines from Fortran
+    (``sph_integration::fluid_time_steps``); this is the first evaluation, at t = 0.
     """
-    num, phys, r = case.numerics, case.physics, case.routines
-    pi, pj, f = pairs
-    lj_i, lj_j = wall_pairs
-    nf, x_t, v_t = tank.n_fluid, tank.x.T, tank.v.T
-    # 7 surface forces: pressure gradient, then the viscous terms
-    dvdt[:] = 0.0
-    acc = dvdt.T
-    if r.surface_forces:
-        _pressure_gradient(case, tank, pi, pj, f, acc)
-        if r.artificial_viscosity:
-            _, status = core.artificial_viscosity(
-                m=tank.m, rho=tank.rho, c0=cst.c0, alpha=num.av_alpha, beta=num.av_beta, h=cst.h,
-                x=x_t, v=v_t, pair_i=pi, pair_j=pj, f=f, dvdt=acc)
-            check("artificial_viscosity", status)
-        if r.morris_viscosity:
-            _, status = core.morris_viscosity(m=tank.m, rho=tank.rho, nu=phys.viscosity, h=cst.h,
-                                              x=x_t, v=v_visc_t, pair_i=pi, pair_j=pj, f=f,
-                                              dvdt=acc)
-            check("morris_viscosity", status)
-    # 8 external forces: gravity (absorbed by the modified pressure); the type I walls'
-    #   Lennard-Jones repulsion is theirs (step 2's particles, a force of step 8)
-    if r.external_forces and num.pressure == "full":
-        core.add_gravity(g=cst.g, dvdt=dvdt[:nf].T)
-    elif not r.external_forces and num.pressure == "modified":  # no gravity: take its
-        core.add_gravity(g=cst.g_removed, dvdt=dvdt[:nf].T)    # hydrostatic part out again
-    if r.boundary_conditions and lj_i.size:
-        _, status = core.lennard_jones(d=cst.lj_d, r0=cst.lj_r0, x=x_t, pair_i=lj_i,
-                                       pair_j=lj_j, n_fluid=nf, dvdt=acc)
-        check("lennard_jones", status)
-    # 9 energy equation: skipped (isothermal)
-    # 10 momentum equation: dv/dt is the sum of the terms above (fluid rows are used); with
-    #   routines.momentum_equation off the particles keep their velocities
-    if not r.momentum_equation:
-        dvdt[:] = 0.0
-    else:
-        note("momentum_balance", "momentum_equation")
-
-
-def _mass_conservation(case: Case, cst: Constants, tank: Tank, pi: NDArray, pj: NDArray,
-                       w: NDArray, f: NDArray, drhodt: NDArray) -> None:
-    """Step 6: summation density (Eq. 4, Shepard-normalised with CSPM) into the fluid rows
-    of ``tank.rho``, or the continuity equation (Eq. 9) with its density diffusion into
-    ``drhodt``."""
-    num, phys, r, nf = case.numerics, case.physics, case.routines, tank.n_fluid
-    drhodt[:] = 0.0
-    if not r.mass_conservation:  # the density, and so the pressure, never changes
-        return
-    if num.density == "summation":
-        if r.cspm:
-            fresh, status = core.shepard_density(m=tank.m, rho_old=tank.rho, w_self=cst.w_self,
-                                                 pair_i=pi, pair_j=pj, w=w)
-            check("shepard_density", status)
-        else:
-            fresh, status = core.summation_density(m=tank.m, w_self=cst.w_self, pair_i=pi,
-                                                   pair_j=pj, w=w)
-            check("summation_density", status)
-        tank.rho[:nf] = fresh[:nf]
-    else:
-        rate, status = core.continuity_rate(m=tank.m, x=tank.x.T, v=tank.v.T, pair_i=pi,
-                                            pair_j=pj, f=f)
-        check("continuity_rate", status)
-        drhodt[:] = rate
-        if r.density_diffusion:  # delta-SPH term of Eq. (9), fluid-fluid pairs
-            _, status = core.density_diffusion_rate(
-                n_fluid=nf, delta=num.diffusion_delta, h=cst.h, c0=cst.c0, rho0=phys.rho0,
-                b=cst.b, gamma=phys.gamma, g=cst.g,
-                hydrostatic=int(num.diffusion_form == "fourtakas"), m=tank.m, rho=tank.rho,
-                x=tank.x.T, pair_i=pi, pair_j=pj, f=f, drhodt=drhodt)
-            check("density_diffusion_rate", status)
-
-
-def _wall_state(case: Case, cst: Constants, tank: Tank, pi: NDArray, pj: NDArray,
-                w: NDArray) -> NDArray:
-    """Step 2 for type II walls (Adami et al. 2012): pressure, density and mass from the
-    fluid around them. Returns the velocities the laminar viscous term sees, (dim, n)."""
     num, phys = case.numerics, case.physics
-    if num.boundary != "type2" or not case.routines.boundary_conditions:
-        return tank.v.T
-    _, _, _, _, status = core.adami_wall_state(
-        n_fluid=tank.n_fluid, rho0=phys.rho0, b=cst.b, gamma=phys.gamma, g=cst.g,
-        no_slip=int(num.wall == "no_slip"), volume=tank.dx**2, x=tank.x.T, v=tank.v.T,
-        rho=tank.rho, p=tank.p, m=tank.m, pair_i=pi, pair_j=pj, w=w, v_visc=tank.v_visc.T)
-    check("adami_wall_state", status)
-    return tank.v_visc.T
+    switches, body = cst.switches
+    _, _, _, _, _, _, ran, n_pairs, _, status = core.fluid_evaluate(
+        grid=int(num.search == "grid"), r_cut=cst.r_cut, n_searched=_searched(case, tank),
+        n_sph=tank.n_sph_particles, n_fluid=tank.n_fluid, fused=int(num.passes == "fused"),
+        switches=switches, kernel_id=cst.kernel_id, h=cst.h, c0=cst.c0, rho0=phys.rho0,
+        b=cst.b, gamma=phys.gamma, g=cst.g, g_body=body, av_alpha=num.av_alpha,
+        av_beta=num.av_beta, nu=phys.viscosity, delta=num.diffusion_delta, volume=tank.dx**2,
+        w_self=cst.w_self, lj_d=cst.lj_d, lj_r0=cst.lj_r0, x=tank.x.T, v=tank.v.T, m=tank.m,
+        rho=tank.rho, p=tank.p, dvdt=dvdt.T, drhodt=drhodt, v_visc=tank.v_visc.T,
+        n_ran=len(_FUSED_TERMS))
+    check("fluid_evaluate", status, "a position that is not finite, or a cloud spread over "
+          "more than 5e7 cells of the support radius")
+    for name in ("search_pairs", f"{num.search}_search", "fluid_rates"):
+        note(name, "")
+    _note_terms(case, ran)
+    return int(n_pairs)
 
 
-def _pressure_gradient(case: Case, tank: Tank, pi: NDArray, pj: NDArray, f: NDArray,
-                       acc: NDArray) -> None:
-    """Step 7's pressure term: Eq. (6), or its CSPM-corrected form."""
-    x_t = tank.x.T
-    if case.routines.cspm:
-        l_mat, status = core.cspm_gradient_matrices(m=tank.m, rho=tank.rho, x=x_t, pair_i=pi,
-                                                    pair_j=pj, f=f)
-        check("cspm_gradient_matrices", status)
-        _, status = core.pressure_acceleration_cspm(m=tank.m, rho=tank.rho, p=tank.p, x=x_t,
-                                                    pair_i=pi, pair_j=pj, f=f, l_mat=l_mat,
-                                                    dvdt=acc)
-        check("pressure_acceleration_cspm", status)
-    else:
-        _, status = core.pressure_acceleration(m=tank.m, rho=tank.rho, p=tank.p, x=x_t,
-                                               pair_i=pi, pair_j=pj, f=f, dvdt=acc)
-        check("pressure_acceleration", status)
+def _searched(case: Case, tank: Tank) -> int:
+    """The particles the search sees: all, or with routines.boundary_conditions off (no
+    walls) the fluid alone."""
+    return tank.n if case.routines.boundary_conditions else tank.n_fluid
+
+
+def _note_terms(case: Case, ran: NDArray) -> None:
+    """The routines that fluid_rates ran, noted in the run's record by their names."""
+    fused = case.numerics.passes == "fused"
+    for k in np.flatnonzero(ran):
+        for name in (_FUSED_TERMS if fused else _PER_EQUATION_TERMS)[k]:
+            note(name, "")
+    if fused and ran[0] == 2:  # the kernel values stored before the pass, too
+        note("pair_kernels", "")
+    if fused and ran[6] and case.numerics.diffusion_form == "fourtakas":
+        note("hydrostatic_density_difference", "")
 
 
 @dataclass
@@ -725,10 +645,7 @@ class TankRun:
         nf, tank = self.tank.n_fluid, self.tank
         self.x0 = tank.x[:nf].copy()
         self.dvdt, self.drhodt = np.zeros_like(tank.x), np.zeros(tank.n)
-        self.arrays = FluidArrays(x=tank.x[:nf].ravel(), v=tank.v[:nf].ravel(),
-                                  a=self.dvdt[:nf].ravel(), rho=tank.rho[:nf],
-                                  drho=self.drhodt[:nf], continuity=num.density == "continuity")
-        self.integrator = INTEGRATORS[num.integrator](self.arrays)
+        self.integrator = IntegratorState(num.integrator, nf, tank.x.shape[1])
         self.reflecting = case.routines.boundary_conditions and (
             num.boundary == "reflection" or num.wall_backstop)
         self.step, self.t, self.dt, self.n_pairs = 0, 0.0, 0.0, 0
@@ -782,23 +699,73 @@ class TankRun:
         return not self.t < self.case.numerics.t_end - 1e-12
 
     def advance(self, clock: StageClock) -> None:
-        """One step: 11 the time step, 2-10 and 11 through the integrator."""
-        num = self.case.numerics
-        self.clock = clock
-        dt, limit = self.time_step()
-        self.dt_limits[int(limit)] += 1
-        self.dt_range = [min(self.dt_range[0], dt), max(self.dt_range[1], dt)]
-        if not dt == dt or (self.check_every and not dt >= num.dt_floor):
-            self.check(dt)  # 13: name what went bad (a NaN dt stops the run in any case)
-        dt = min(dt, num.t_end - self.t)
-        clock.lap("time_step")
-        self.integrator.step(dt, self._evaluate, self._reflect)  # 11, with 2-10 inside
+        """The steps up to the next record, check or snapshot (at most 10), in one call of
+        ``sph_integration::fluid_time_steps``: each one 11 the time step, 2-10 (the search
+        and the rates) and 11 the integrator, as the loop takes them one at a time."""
+        num, r, tank, st = self.case.numerics, self.case.routines, self.tank, self.integrator
+        self.clock, nf = clock, tank.n_fluid
+        n = self.record_every - self.step % self.record_every
+        if self.check_every:
+            n = min(n, self.check_every - self.step % self.check_every)
+        switches, body = self.cst.switches
+        normals, offsets = tank.planes
+        nu_cfl = self.case.physics.viscosity if r.morris_viscosity else 0.0
+        limits = np.array([self.dt_limits[k] for k in range(4)], dtype=np.int32)
+        out = core.fluid_time_steps(
+            n_fluid=nf, leapfrog=int(st.leapfrog), continuity=int(num.density == "continuity"),
+            grid=int(num.search == "grid"), r_cut=self.cst.r_cut,
+            n_searched=_searched(self.case, tank), n_sph=tank.n_sph_particles,
+            fused=int(num.passes == "fused"), switches=switches, kernel_id=self.cst.kernel_id,
+            h=self.cst.h, c0=self.cst.c0, rho0=self.case.physics.rho0, b=self.cst.b,
+            gamma=self.case.physics.gamma, g=self.cst.g, g_body=body, av_alpha=num.av_alpha,
+            av_beta=num.av_beta, nu=self.case.physics.viscosity, delta=num.diffusion_delta,
+            volume=tank.dx**2, w_self=self.cst.w_self, lj_d=self.cst.lj_d, lj_r0=self.cst.lj_r0,
+            courant=num.courant, nu_cfl=nu_cfl, fixed_dt=num.fixed_dt, dt_floor=num.dt_floor,
+            check_on=int(bool(self.check_every)), t_end=num.t_end, t_output=self.next_output,
+            normal=normals, offset=offsets, restitution=num.restitution,
+            reflecting=int(self.reflecting), x=tank.x.T, v=tank.v.T, m=tank.m, rho=tank.rho,
+            p=tank.p, dvdt=self.dvdt.T, drhodt=self.drhodt, v_visc=tank.v_visc.T,
+            v_half=st.columns(st.v_half), rho_half=st.rho_half, dt_prev=float(st.dt_prev[0]),
+            started=int(st.started), x0=st.columns(st.x_step_start),
+            v0=st.columns(st.v_step_start), rho0_step=st.rho_step_start, n_steps=n, t=self.t,
+            steps=self.step, dt_limits=limits, dt_range=np.array(self.dt_range),
+            bounces=self.bounces, pair_steps=float(self.pair_steps), n_pairs=self.n_pairs,
+            penetration=self.penetration, ran=np.zeros(len(_FUSED_TERMS), dtype=np.int32),
+            seconds=np.zeros(3))
+        (*arrays, dt_prev, started, _, _, _, t, steps, dt, limits, dt_range, bounces,
+         pair_steps, n_pairs, penetration, stopped, ran, seconds, status) = out
+        for name, given in (("x", tank.x.T), ("v", tank.v.T), ("rho", tank.rho)):
+            if not np.shares_memory(arrays[("x", "v", "m", "rho").index(name)], given):
+                raise RuntimeError(f"fluid_time_steps worked on a copy of {name}")
+        st.dt_prev[0], st.started = dt_prev, bool(started)
+        self.t, self.step, self.dt = float(t), int(steps), float(dt)
+        self.dt_limits = {k: int(limits[k]) for k in range(4)}
+        self.dt_range = [float(dt_range[0]), float(dt_range[1])]
+        self.bounces, self.pair_steps = int(bounces), int(round(pair_steps))
+        self.n_pairs, self.penetration = int(n_pairs), float(penetration)
         clock.lap("integration")
-        self.step += 1
-        self.t += dt
-        self.dt = dt
-        self.pair_steps += self.n_pairs
-        self.penetration = max(self.penetration, wall_penetration(self.case, self.tank))
+        clock.seconds["search"] += seconds[0]
+        clock.seconds["forces"] += seconds[1]
+        clock.seconds["integration"] -= seconds[0] + seconds[1]
+        self._note_loop(ran)
+        # the steps taken are counted first: a search that met a non-finite position says
+        # so here, and the driver's step 13 then names the particle, at the right step
+        check("fluid_time_steps", status, "a position that is not finite, or a cloud spread "
+              "over more than 5e7 cells of the support radius")
+        if stopped == STOP_BAD_DT:
+            self.check(self.dt)  # 13: name what went bad (a NaN dt stops the run in any case)
+
+    def _note_loop(self, ran: NDArray) -> None:
+        """The routines the Fortran loop called, noted in the run's record by their names."""
+        num = self.case.numerics
+        for name in (*self.integrator.ROUTINES[num.integrator], "explicit_euler",
+                     "plane_depth", "search_pairs", f"{num.search}_search", "fluid_rates"):
+            note(name, "")
+        if num.fixed_dt <= 0:
+            note("cfl_time_step", "")
+        if self.reflecting:
+            note("reflect_planes", "")
+        _note_terms(self.case, ran)
 
     def time_step(self) -> tuple[float, int]:
         """Step 11's time step from the CFL condition at this state (or ``fixed_dt``), and
@@ -811,48 +778,29 @@ class TankRun:
                                        v=self.tank.v[:nf].T, dvdt=self.dvdt[:nf].T)
         return float(dt), int(limit)
 
-    def _evaluate(self) -> None:
-        self.clock.lap("integration")
-        self.n_pairs = evaluate(self.case, self.cst, self.tank, self.dvdt, self.drhodt,
-                                self.clock)
-
-    def _reflect(self) -> None:
-        """Step 2 for walls as planes: reflect the fluid particles that crossed one (Fig. 5)."""
-        if not self.reflecting:
-            return
-        self.clock.lap("integration")
-        nf, (normals, offsets) = self.tank.n_fluid, self.tank.planes
-        _, _, n_bounces = core.reflect_planes(normal=normals, offset=offsets,
-                                              restitution=self.case.numerics.restitution,
-                                              x=self.tank.x[:nf].T, v=self.tank.v[:nf].T)
-        self.bounces += int(n_bounces)
-        self.clock.lap("boundaries")
-
     def check(self, dt: float | None = None) -> None:
-        """Step 13: stop on a non-finite value, a particle far outside the tank, a density far
-        from rho0 or a collapsing time step, naming the step, time, particle and quantity."""
-        note("check_state", "accuracy")
+        """Step 13 (``sph_accuracy::check_fluid_state``): stop on a non-finite value, a
+        particle far outside the tank, a density far from rho0 or a collapsing time step,
+        naming the step, time, particle and quantity."""
         tank, nf, num, geo = self.tank, self.tank.n_fluid, self.case.numerics, self.case.geometry
         where = f"at step {self.step}, t = {self.t:.6g} s"
-        for name, arr in (("position", tank.x[:nf]), ("velocity", tank.v[:nf]),
-                          ("acceleration", self.dvdt[:nf]), ("density", tank.rho[:nf]),
-                          ("density rate", self.drhodt[:nf]), ("pressure", tank.p[:nf])):
-            bad = ~np.isfinite(arr.reshape(nf, -1)).all(axis=1)
-            if bad.any():
-                raise BlowUp(f"non-finite {name} of fluid particle {int(np.argmax(bad))} "
-                             f"{where}", self.step, self.t)
-        margin, x = 4.0 * tank.dx, tank.x[:nf]
-        out = ((x[:, 0] < -margin) | (x[:, 0] > geo.tank_width + margin) | (x[:, 1] < -margin)
-               | (x[:, 1] > 10.0 * geo.tank_height))
-        if out.any():
-            a = int(np.argmax(out))
-            raise BlowUp(f"fluid particle {a} left the domain {where}: at ({x[a, 0]:.4g}, "
-                         f"{x[a, 1]:.4g}) m", self.step, self.t)
-        deviation = np.abs(tank.rho[:nf] / self.case.physics.rho0 - 1.0)
-        a = int(np.argmax(deviation))
-        if deviation[a] > num.max_density_deviation:
+        margin = 4.0 * tank.dx
+        box = np.array([-margin, geo.tank_width + margin, -margin, 10.0 * geo.tank_height])
+        found, particle = core.check_fluid_state(
+            x=tank.x[:nf].T, v=tank.v[:nf].T, dvdt=self.dvdt[:nf].T, rho=tank.rho[:nf],
+            drhodt=self.drhodt[:nf], p=tank.p[:nf], box=box, rho0=self.case.physics.rho0,
+            max_deviation=num.max_density_deviation)
+        a = int(particle) - 1
+        if 1 <= found <= len(_NON_FINITE):
+            raise BlowUp(f"non-finite {_NON_FINITE[found - 1]} of fluid particle {a} {where}",
+                         self.step, self.t)
+        if found == _LEFT_DOMAIN:
+            raise BlowUp(f"fluid particle {a} left the domain {where}: at "
+                         f"({tank.x[a, 0]:.4g}, {tank.x[a, 1]:.4g}) m", self.step, self.t)
+        if found == _DENSITY_DEVIATION:
+            deviation = abs(tank.rho[a] / self.case.physics.rho0 - 1.0)
             raise BlowUp(f"density of fluid particle {a} is {tank.rho[a]:.6g} kg/m^3, "
-                         f"{100 * deviation[a]:.1f} % from rho0 (allowed "
+                         f"{100 * deviation:.1f} % from rho0 (allowed "
                          f"{100 * num.max_density_deviation:.0f} %) {where}", self.step, self.t)
         if dt is not None and not dt >= num.dt_floor:  # NaN too: no field to blame, the step
             raise BlowUp(f"time step {dt:.3g} s below the floor {num.dt_floor:.3g} s {where}",

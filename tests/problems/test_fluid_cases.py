@@ -106,11 +106,12 @@ def test_dam_break_books_its_loop_time_to_the_stages(dam_break) -> None:
     assert set(s["stage_time_s"]) == set(STAGES)
     booked = sum(s["stage_time_s"].values())
     assert 0.9 * s["loop_time_s"] <= booked <= s["loop_time_s"] * 1.000001
-    for stage in ("search", "kernels", "density", "pressure", "boundaries", "forces",
-                  "integration", "output"):
+    # the Fortran loop books its search, its rates (steps 2 and 4 to 10, one call of
+    # fluid_rates: "forces") and the rest of its steps apart
+    for stage in ("search", "forces", "integration", "output"):
         assert s["stage_time_s"][stage] > 0.0, stage
-    # the pair loops (search, kernels, forces) are where a step goes
-    pair_work = sum(s["stage_time_s"][k] for k in ("search", "kernels", "density", "forces"))
+    # the pair loops (the search, the rates) are where a step goes
+    pair_work = sum(s["stage_time_s"][k] for k in ("search", "forces"))
     assert pair_work > 0.5 * booked
     us = s["stage_us_per_step"]["forces"]
     assert us == pytest.approx(1e6 * s["stage_time_s"]["forces"] / s["steps"])

@@ -60,7 +60,7 @@ def test_the_record_follows_the_switches() -> None:
     base = {r["routine"] for r in explained("dam_break", SMALL["dam_break"])}
     viscous = {r["routine"] for r in explained("dam_break", {**SMALL["dam_break"],
                                                              "morris_viscosity": True})}
-    assert viscous - base == {"morris_viscosity"}
+    assert viscous - base == {"morris_pair"}  # the fused pass: the term's function of a pair
     pc = {r["routine"] for r in explained("dam_break", {**SMALL["dam_break"],
                                                         "integrator": "predictor_corrector"})}
     assert "predictor_corrector" in pc and "leapfrog" not in pc

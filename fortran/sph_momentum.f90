@@ -1,0 +1,481 @@
+!> Stage 10 of the flowchart (Fig. 8), "momentum equation solution", for a fluid:
+!> the rates of every fluid particle at one state, steps 2 and 4 to 10 in one call.
+!>
+!> Each term is written once, as a function of one pair in the module of its
+!> stage (sph_kernels::kernel_and_factor, sph_density::continuity_pair, ...).
+!> `fluid_rates` evaluates them in one of two loop forms that give the same
+!> numbers, bit for bit:
+!>
+!> * per_equation (fused = .false.): the kernel values of every pair stored,
+!>   then one loop over the pairs per term (sph_density::continuity_rate,
+!>   sph_forces::pressure_acceleration, ...), as a reader meets the equations;
+!> * fused (the default of a case): one pass over the fluid-wall pairs for the
+!>   wall state (step 2), then one pass over all pairs that computes the kernel
+!>   of the pair once and adds every term the case switches on.
+!>
+!> Both keep one accumulator per term and add them in the order of Eq. (10)
+!> (`momentum_balance`), so that the sums are taken in the same order in both.
+!> Summation density and the CSPM matrices need the kernel values before the
+!> pass; with those switched on, the fused form stores them first too.
+module sph_momentum
+  use sph_kinds, only: dp
+  use sph_status, only: status_ok, allocation_status
+  use sph_kernels, only: kernel_and_factor, kernel_alpha, pair_kernels, block_kernels
+  use sph_eos, only: tait_pressure
+  use sph_density, only: summation_density, shepard_density, continuity_rate, &
+                         density_diffusion_rate, continuity_pair, density_diffusion_pair, &
+                         hydrostatic_density_difference
+  use sph_boundaries, only: adami_wall_state, wall_pressure_pair, wall_state
+  use sph_forces, only: pressure_acceleration, cspm_gradient_matrices, &
+                        pressure_acceleration_cspm, artificial_viscosity, morris_viscosity, &
+                        pressure_pair, artificial_viscosity_pair, morris_pair, apply_cspm
+  use sph_external, only: add_gravity, lennard_jones
+  use sph_search, only: pair_store, search_pairs
+  implicit none
+  private
+  public :: fluid_rates, momentum_balance, fluid_evaluate
+
+  !> The switches of `fluid_rates`, in this order (a case's [routines] and numerics):
+  integer, parameter, public :: sw_summation = 1    !< density by Eq. (4), not Eq. (9)
+  integer, parameter, public :: sw_mass = 2         !< routines.mass_conservation
+  integer, parameter, public :: sw_diffusion = 3    !< routines.density_diffusion
+  integer, parameter, public :: sw_hydrostatic = 4  !< diffusion less its hydrostatic part
+  integer, parameter, public :: sw_pressure = 5     !< routines.pressure (Eq. 8)
+  integer, parameter, public :: sw_walls = 6        !< type II walls take the fluid's state
+  integer, parameter, public :: sw_no_slip = 7      !< their mirrored velocity (viscosity)
+  integer, parameter, public :: sw_surface = 8      !< routines.surface_forces
+  integer, parameter, public :: sw_artificial = 9   !< routines.artificial_viscosity
+  integer, parameter, public :: sw_morris = 10      !< routines.morris_viscosity
+  integer, parameter, public :: sw_cspm = 11        !< routines.cspm
+  integer, parameter, public :: sw_gravity = 12     !< add g_body to the fluid
+  integer, parameter, public :: sw_momentum = 13    !< routines.momentum_equation
+  integer, parameter, public :: n_switches = 13
+
+  !> The terms `fluid_rates` reports as evaluated (its `ran` output), in this order:
+  !> 1 kernel (2: its values stored for every pair), 2 summation density, 3 Shepard density, 4 Tait pressure, 5 wall state,
+  !> 6 continuity, 7 density diffusion, 8 pressure gradient, 9 CSPM matrices,
+  !> 10 CSPM pressure gradient, 11 artificial viscosity, 12 Morris viscosity,
+  !> 13 gravity, 14 Lennard-Jones, 15 momentum balance.
+  integer, parameter, public :: n_terms = 15
+
+  !> Pairs whose kernels the fused pass computes together, before it adds their terms
+  integer, parameter :: block_size = 64
+
+contains
+
+  !> The rates of a fluid, Eqs. (4), (8), (9) and (10), at one state: steps 2 and 4 to 10
+  !> of the flowchart (Fig. 8) on the pair list of step 3, in the loop form `fused` asks
+  !> for (see the module's comment; both give the same numbers).
+  !>
+  !> Particles 1..n_fluid are fluid, the rest virtual; `pair_i, pair_j` are the pairs of
+  !> the SPH sums (fluid with fluid and with type II walls), `lj_i, lj_j` the fluid's pairs
+  !> with the type I contour (Lennard-Jones only). In order: summation density (Eq. 4)
+  !> into the fluid's rho; Tait pressure (Eq. 8) into its p; the type II walls' P, rho, m
+  !> and viscous velocity from the fluid (Adami et al. 2012) into the wall entries and
+  !> `v_visc`; d rho/dt of Eq. (9) with its diffusion; dv/dt of Eq. (10).
+  !> `w` and `f` are work arrays of the size of the pair list.
+  pure subroutine fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
+                              g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
+                              x, v, m, rho, p, pair_i, pair_j, lj_i, lj_j, w, f, dvdt, drhodt, &
+                              v_visc, ran, status)
+    logical, intent(in) :: fused                      !< one pass (true) or one loop per term
+    logical, intent(in) :: switch(n_switches)         !< sw_summation ... sw_momentum
+    integer, intent(in) :: kernel_id                  !< sph_kernels identifier
+    integer, intent(in) :: n_fluid                    !< particles 1..n_fluid are fluid
+    real(dp), intent(in) :: h, c0                     !< smoothing length, sound speed
+    real(dp), intent(in) :: rho0, b, gamma            !< equation of state (Eq. 8)
+    real(dp), contiguous, intent(in) :: g(:)          !< gravity in the walls and the diffusion
+    real(dp), contiguous, intent(in) :: g_body(:)     !< the body force added (sw_gravity)
+    real(dp), intent(in) :: av_alpha, av_beta         !< artificial viscosity
+    real(dp), intent(in) :: nu, delta                 !< kinematic viscosity, diffusion delta
+    real(dp), intent(in) :: volume, w_self            !< V_w of a wall particle, W(0, h)
+    real(dp), intent(in) :: lj_d, lj_r0               !< Lennard-Jones strength and cut-off
+    real(dp), contiguous, intent(in) :: x(:, :), v(:, :)  !< positions, velocities (dim, n)
+    real(dp), contiguous, intent(inout) :: m(:), rho(:), p(:) !< fluid rho, p and wall entries set
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)   !< the SPH pairs
+    integer, contiguous, intent(in) :: lj_i(:), lj_j(:)       !< the fluid-contour pairs
+    real(dp), contiguous, intent(inout) :: w(:), f(:)         !< work: W_ab, F_ab per SPH pair
+    real(dp), contiguous, intent(out) :: dvdt(:, :)           !< dv/dt (dim, n), fluid columns
+    real(dp), contiguous, intent(out) :: drhodt(:)            !< d rho/dt, fluid entries
+    real(dp), contiguous, intent(out) :: v_visc(:, :)         !< velocity the Morris term sees
+    integer, intent(out) :: ran(n_terms)                      !< 1 for each term evaluated
+    integer, intent(out) :: status                            !< status_no_memory, or ok
+    real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
+    real(dp), allocatable :: fresh(:), l_mat(:, :, :)
+    logical :: continuity, surface
+    integer :: n, dim
+
+    n = size(x, 2)
+    dim = size(x, 1)
+    ran = 0
+    dvdt = 0.0_dp
+    drhodt = 0.0_dp
+    allocate (acc_c(n), acc_d(n), acc_p(dim, n), acc_av(dim, n), acc_mv(dim, n), fresh(n), &
+              l_mat(dim, dim, n), stat=status)
+    status = allocation_status(status)
+    if (status /= status_ok) return
+    acc_c = 0.0_dp
+    acc_d = 0.0_dp
+    acc_p = 0.0_dp
+    acc_av = 0.0_dp
+    acc_mv = 0.0_dp
+    continuity = switch(sw_mass) .and. .not. switch(sw_summation)
+    surface = switch(sw_surface)
+    ran(1) = 1
+    ! 5 kernel definition, stored: for every loop of the per-equation form, and before
+    !   the fused pass where summation density or CSPM needs the values first
+    if (.not. fused .or. (switch(sw_mass) .and. switch(sw_summation)) .or. &
+        (surface .and. switch(sw_cspm))) then
+      call pair_kernels(kernel_id, x, h, pair_i, pair_j, w, f)
+      ran(1) = 2
+    end if
+    ! 6 mass conservation by summation (Eq. 4): the density step 4 reads
+    if (switch(sw_mass) .and. switch(sw_summation)) then
+      if (switch(sw_cspm)) then
+        call shepard_density(m, rho, w_self, pair_i, pair_j, w, fresh, status)
+        if (status /= status_ok) return
+        ran(3) = 1
+      else
+        call summation_density(m, w_self, pair_i, pair_j, w, fresh)
+        ran(2) = 1
+      end if
+      rho(1:n_fluid) = fresh(1:n_fluid)
+    end if
+    ! 4 pressure, Eq. (8)
+    if (switch(sw_pressure)) then
+      p(1:n_fluid) = tait_pressure(rho(1:n_fluid), rho0, b, gamma)
+      ran(4) = 1
+    end if
+    ! 2 boundary conditions: the type II walls' state from the fluid (after 4)
+    if (switch(sw_walls)) then
+      if (fused) then
+        call fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, switch(sw_no_slip), &
+                              volume, x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+      else
+        call adami_wall_state(n_fluid, rho0, b, gamma, g, switch(sw_no_slip), volume, x, v, &
+                              rho, p, m, pair_i, pair_j, w, v_visc, status)
+      end if
+      if (status /= status_ok) return
+      ran(5) = 1
+    else
+      v_visc = v
+    end if
+    ! 7 the CSPM matrices, before the pressure term that they correct
+    if (surface .and. switch(sw_cspm)) then
+      call cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status)
+      if (status /= status_ok) return
+      ran(9) = 1
+    end if
+    ! 6 and 7: the pair sums, each term into its own accumulator
+    if (fused) then
+      call fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, av_beta, &
+                      nu, delta, x, v, v_visc, m, rho, p, pair_i, pair_j, l_mat, acc_c, acc_d, &
+                      acc_p, acc_av, acc_mv, status)
+      if (status /= status_ok) return
+    else
+      if (continuity) call continuity_rate(m, x, v, pair_i, pair_j, f, acc_c)
+      if (continuity .and. switch(sw_diffusion)) then
+        call density_diffusion_rate(n_fluid, delta, h, c0, rho0, b, gamma, g, &
+                                    switch(sw_hydrostatic), m, rho, x, pair_i, pair_j, f, &
+                                    acc_d, status)
+        if (status /= status_ok) return
+      end if
+      if (surface .and. switch(sw_cspm)) then
+        call pressure_acceleration_cspm(m, rho, p, x, pair_i, pair_j, f, l_mat, acc_p, status)
+      else if (surface) then
+        call pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, acc_p, status)
+      end if
+      if (status /= status_ok) return
+      if (surface .and. switch(sw_artificial)) &
+        call artificial_viscosity(m, rho, c0, av_alpha, av_beta, h, x, v, pair_i, pair_j, f, &
+                                  acc_av)
+      if (surface .and. switch(sw_morris)) &
+        call morris_viscosity(m, rho, nu, h, x, v_visc, pair_i, pair_j, f, acc_mv)
+    end if
+    if (continuity) then
+      ran(6) = 1
+      drhodt = acc_c
+      if (switch(sw_diffusion)) then
+        drhodt = drhodt + acc_d
+        ran(7) = 1
+      end if
+    end if
+    if (surface) ran(merge(10, 8, switch(sw_cspm))) = 1
+    if (surface .and. switch(sw_artificial)) ran(11) = 1
+    if (surface .and. switch(sw_morris)) ran(12) = 1
+    ! 8 external forces and 10 the momentum balance
+    call momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, x, &
+                          lj_i, lj_j, dvdt)
+    if (switch(sw_gravity)) ran(13) = 1
+    if (size(lj_i) > 0) ran(14) = 1
+    if (switch(sw_momentum)) ran(15) = 1
+    status = status_ok
+  end subroutine fluid_rates
+
+  !> Steps 3 and 2, 4 to 10 of the flowchart (Fig. 8) at one state: the pair search
+  !> (sph_search: particles 1 .. n_searched, pairs of two walls left out, those with the
+  !> type I contour, beyond particle n_sph, written apart), then `fluid_rates` on the two
+  !> lists. n_pairs and n_lj are how many SPH and contour pairs were found.
+  pure subroutine fluid_evaluate(grid, r_cut, n_searched, n_sph, fused, switch, kernel_id, &
+                                 n_fluid, h, c0, rho0, b, gamma, g, g_body, av_alpha, av_beta, &
+                                 nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, p, dvdt, &
+                                 drhodt, v_visc, ran, n_pairs, n_lj, status)
+    logical, intent(in) :: grid                       !< grid search (else direct)
+    real(dp), intent(in) :: r_cut                     !< support radius k*h
+    integer, intent(in) :: n_searched, n_sph          !< particles searched; SPH ones
+    logical, intent(in) :: fused, switch(n_switches)  !< as fluid_rates
+    integer, intent(in) :: kernel_id, n_fluid
+    real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta, volume
+    real(dp), intent(in) :: w_self, lj_d, lj_r0
+    real(dp), contiguous, intent(in) :: g(:), g_body(:), x(:, :), v(:, :)
+    real(dp), contiguous, intent(inout) :: m(:), rho(:), p(:)
+    real(dp), contiguous, intent(out) :: dvdt(:, :), drhodt(:), v_visc(:, :)
+    integer, intent(out) :: ran(n_terms), n_pairs, n_lj, status
+    type(pair_store) :: store
+    integer :: top
+    ran = 0
+    n_pairs = 0
+    n_lj = 0
+    call search_pairs(store, grid, x(:, :n_searched), r_cut, n_fluid, n_sph, status)
+    if (status /= status_ok) return
+    top = size(store%pair_i)
+    call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
+                     av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, &
+                     p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
+                     store%pair_i(top - store%n_far + 1:), store%pair_j(top - store%n_far + 1:), &
+                     store%w(:store%n_near), store%f(:store%n_near), dvdt, drhodt, v_visc, ran, &
+                     status)
+    n_pairs = store%n_near
+    n_lj = store%n_far
+  end subroutine fluid_evaluate
+
+  !> The momentum balance, Eq. (10), as the sum it is:
+  !> $$\frac{d\mathbf{v}_a}{dt} = \underbrace{-\sum_b m_b \left(\frac{P_a}{\rho_a^2} +
+  !>   \frac{P_b}{\rho_b^2}\right)\nabla_a W_{ab}}_{\text{7: Eq. (6)}}
+  !>   \underbrace{-\sum_b m_b \Pi_{ab} \nabla_a W_{ab}}_{\text{7: artificial viscosity}}
+  !>   + \underbrace{\sum_b m_b c_{ab} \mathbf{v}_{ab}}_{\text{7: Eq. (14)}}
+  !>   + \underbrace{\mathbf{g}}_{8} + \underbrace{\sum_b \mathbf{f}_{ab}}_{\text{8: type I walls}},$$
+  !> the three sums of step 7 as their loops left them, added in this order, then gravity
+  !> (sph_external::add_gravity) and the Lennard-Jones repulsion (sph_external::lennard_jones).
+  !> A term whose switch is off adds nothing; with routines.momentum_equation off dv/dt = 0.
+  pure subroutine momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, &
+                                   x, lj_i, lj_j, dvdt)
+    logical, intent(in) :: switch(n_switches)          !< the switches of fluid_rates
+    integer, intent(in) :: n_fluid                     !< particles 1..n_fluid are fluid
+    real(dp), contiguous, intent(in) :: acc_p(:, :)    !< pressure term (Eq. 6 or CSPM)
+    real(dp), contiguous, intent(in) :: acc_av(:, :)   !< artificial viscosity
+    real(dp), contiguous, intent(in) :: acc_mv(:, :)   !< laminar viscosity (Eq. 14)
+    real(dp), contiguous, intent(in) :: g_body(:)      !< body force
+    real(dp), intent(in) :: lj_d, lj_r0                !< Lennard-Jones strength and cut-off
+    real(dp), contiguous, intent(in) :: x(:, :)        !< positions
+    integer, contiguous, intent(in) :: lj_i(:), lj_j(:) !< fluid-contour pairs
+    real(dp), contiguous, intent(out) :: dvdt(:, :)    !< dv/dt
+    dvdt = 0.0_dp
+    if (.not. switch(sw_momentum)) return
+    if (switch(sw_surface)) then
+      dvdt = acc_p
+      if (switch(sw_artificial)) dvdt = dvdt + acc_av
+      if (switch(sw_morris)) dvdt = dvdt + acc_mv
+    end if
+    if (switch(sw_gravity)) call add_gravity(g_body, dvdt(:, 1:n_fluid))
+    if (size(lj_i) > 0) call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt)
+  end subroutine momentum_balance
+
+  !> Step 2 in the fused form: the same sums as sph_boundaries::adami_wall_state, over
+  !> the fluid-wall pairs, with each pair's kernel computed where it is used.
+  pure subroutine fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, no_slip, volume, &
+                                   x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+    integer, intent(in) :: kernel_id, n_fluid
+    real(dp), intent(in) :: h, rho0, b, gamma, volume
+    real(dp), contiguous, intent(in) :: g(:)
+    logical, intent(in) :: no_slip
+    real(dp), contiguous, intent(in) :: x(:, :), v(:, :)
+    real(dp), contiguous, intent(inout) :: rho(:), p(:), m(:)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(out) :: v_visc(:, :)
+    integer, intent(out) :: status
+    real(dp), allocatable :: sum_w(:), sum_p(:)
+    real(dp) :: alpha, inv_h, r2, wk, fk, g_dot_x
+    integer :: k, d, fl, wl, n
+    n = size(x, 2)
+    allocate (sum_w(n), sum_p(n), stat=status)
+    status = allocation_status(status)
+    if (status /= status_ok) return
+    alpha = kernel_alpha(kernel_id, size(x, 1), h)
+    inv_h = 1.0_dp / h
+    sum_w = 0.0_dp
+    sum_p = 0.0_dp
+    v_visc(:, 1:n_fluid) = v(:, 1:n_fluid)
+    v_visc(:, n_fluid + 1:n) = 0.0_dp
+    do k = 1, size(pair_i)
+      fl = pair_i(k)  ! pair_i < pair_j: the fluid particle of a fluid-wall pair
+      wl = pair_j(k)
+      if (fl > n_fluid .or. wl <= n_fluid) cycle
+      r2 = 0.0_dp
+      do d = 1, size(x, 1)
+        r2 = r2 + (x(d, fl) - x(d, wl))**2
+      end do
+      call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
+      g_dot_x = 0.0_dp  ! g . X_wf
+      do d = 1, size(x, 1)
+        g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
+        v_visc(d, wl) = v_visc(d, wl) - v(d, fl) * wk
+      end do
+      sum_w(wl) = sum_w(wl) + wk
+      sum_p(wl) = sum_p(wl) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * wk
+    end do
+    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, v_visc)
+  end subroutine fused_wall_state
+
+  !> Steps 6 and 7 in the fused form: one pass over the pairs, block by block. For each
+  !> block of pairs, (1) their separations, distances and v_ab . X_ab; (2) their kernels
+  !> (sph_kernels::block_kernels) and the factor of every term switched on, pair by pair,
+  !> each by its own function (continuity_pair, density_diffusion_pair, pressure_pair,
+  !> artificial_viscosity_pair, morris_pair); (3) each term added to its accumulator for
+  !> both particles, in the same operations as the term's own loop (sph_density,
+  !> sph_forces). In (1) and (2) no pair waits on another, so that the square roots and
+  !> divisions of many pairs are under way at once. Per-particle factors (P/rho^2,
+  !> volumes m/rho, c^2) are computed once, before the pass.
+  pure subroutine fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, &
+                             av_beta, nu, delta, x, v, v_visc, m, rho, p, pair_i, pair_j, l_mat, &
+                             acc_c, acc_d, acc_p, acc_av, acc_mv, status)
+    integer, intent(in) :: kernel_id, n_fluid
+    logical, intent(in) :: switch(n_switches)
+    real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta
+    real(dp), contiguous, intent(in) :: g(:), x(:, :), v(:, :), v_visc(:, :)
+    real(dp), contiguous, intent(in) :: m(:), rho(:), p(:), l_mat(:, :, :)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:)
+    real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)
+    integer, intent(out) :: status
+    real(dp), allocatable :: p_rho2(:), vol(:), c2(:), grad_p(:, :)
+    real(dp) :: alpha, inv_h, coeff, term, g_dot_x, drho_h
+    real(dp), dimension(block_size) :: r2b, wb, fb, vxb, tc, td, sp, pf, cm
+    real(dp) :: xb(3, block_size)
+    integer :: k, a, bb, d, dim, n, first, nb, kb
+    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv, need_vx
+    dim = size(x, 1)
+    n = size(x, 2)
+    do_c = switch(sw_mass) .and. .not. switch(sw_summation)
+    do_d = do_c .and. switch(sw_diffusion)
+    hydro = switch(sw_hydrostatic)
+    do_p = switch(sw_surface)
+    cspm = do_p .and. switch(sw_cspm)
+    do_av = do_p .and. switch(sw_artificial)
+    do_mv = do_p .and. switch(sw_morris)
+    need_vx = do_c .or. do_av
+    allocate (p_rho2(n), vol(n), c2(n), grad_p(dim, n), stat=status)
+    status = allocation_status(status)
+    if (status /= status_ok) return
+    alpha = kernel_alpha(kernel_id, dim, h)
+    inv_h = 1.0_dp / h
+    coeff = 2.0_dp * delta * h * c0
+    p_rho2 = p / rho**2
+    vol = m / rho
+    c2 = 0.0_dp
+    if (do_d) c2(1:n_fluid) = gamma * b / rho0 * (rho(1:n_fluid) / rho0)**(gamma - 1.0_dp)  ! Eq. (8)
+    grad_p = 0.0_dp
+    xb = 0.0_dp
+    vxb = 0.0_dp
+    do first = 1, size(pair_i), block_size
+      nb = min(block_size, size(pair_i) - first + 1)
+      ! (1) the geometry of the block's pairs
+      do kb = 1, nb
+        a = pair_i(first + kb - 1)
+        bb = pair_j(first + kb - 1)
+        r2b(kb) = 0.0_dp
+        do d = 1, dim
+          xb(d, kb) = x(d, a) - x(d, bb)
+          r2b(kb) = r2b(kb) + xb(d, kb)**2
+        end do
+        if (need_vx) then
+          vxb(kb) = 0.0_dp  ! v_ab . X_ab
+          do d = 1, dim
+            vxb(kb) = vxb(kb) + (v(d, a) - v(d, bb)) * xb(d, kb)
+          end do
+        end if
+      end do
+      ! (2) 5 the kernels, and the factor of each term, pair by pair
+      call block_kernels(kernel_id, alpha, inv_h, r2b(:nb), wb(:nb), fb(:nb))
+      if (do_c) tc(:nb) = continuity_pair(vxb(:nb), fb(:nb))                 ! Eq. (9)
+      if (do_d) then                                     ! its diffusion, fluid pairs only
+        do kb = 1, nb
+          a = pair_i(first + kb - 1)
+          bb = pair_j(first + kb - 1)
+          drho_h = 0.0_dp
+          if (hydro) then
+            g_dot_x = 0.0_dp
+            do d = 1, dim
+              g_dot_x = g_dot_x + g(d) * xb(d, kb)
+            end do
+            drho_h = hydrostatic_density_difference(rho(a), rho(bb), c2(a), c2(bb), g_dot_x)
+          end if
+          td(kb) = merge(density_diffusion_pair(coeff, rho(a), rho(bb), drho_h, fb(kb)), &
+                         0.0_dp, bb <= n_fluid)
+        end do
+      end if
+      if (do_p .and. .not. cspm) then                    ! Eq. (6)
+        do kb = 1, nb
+          sp(kb) = pressure_pair(p_rho2(pair_i(first + kb - 1)), p_rho2(pair_j(first + kb - 1)), &
+                                 fb(kb))
+        end do
+      else if (cspm) then                                ! its CSPM form
+        do kb = 1, nb
+          sp(kb) = (p(pair_j(first + kb - 1)) - p(pair_i(first + kb - 1))) * fb(kb)
+        end do
+      end if
+      if (do_av) then                                    ! artificial viscosity
+        do kb = 1, nb
+          pf(kb) = artificial_viscosity_pair(vxb(kb), r2b(kb), rho(pair_i(first + kb - 1)), &
+                                             rho(pair_j(first + kb - 1)), c0, av_alpha, av_beta, &
+                                             h) * fb(kb)
+        end do
+      end if
+      if (do_mv) then                                    ! laminar viscosity, Eq. (14)
+        do kb = 1, nb
+          cm(kb) = morris_pair(nu, h, rho(pair_i(first + kb - 1)), rho(pair_j(first + kb - 1)), &
+                               r2b(kb), fb(kb))
+        end do
+      end if
+      ! (3) each term to both particles of each pair
+      do kb = 1, nb
+        k = first + kb - 1
+        a = pair_i(k)
+        bb = pair_j(k)
+        if (do_c) then
+          acc_c(a) = acc_c(a) + m(bb) * tc(kb)
+          acc_c(bb) = acc_c(bb) + m(a) * tc(kb)
+        end if
+        if (do_d) then
+          acc_d(a) = acc_d(a) + vol(bb) * td(kb)
+          acc_d(bb) = acc_d(bb) - vol(a) * td(kb)
+        end if
+        if (cspm) then
+          do d = 1, dim
+            grad_p(d, a) = grad_p(d, a) + vol(bb) * sp(kb) * xb(d, kb)
+            grad_p(d, bb) = grad_p(d, bb) + vol(a) * sp(kb) * xb(d, kb)
+          end do
+        else if (do_p) then
+          do d = 1, dim
+            term = sp(kb) * xb(d, kb)
+            acc_p(d, a) = acc_p(d, a) - m(bb) * term
+            acc_p(d, bb) = acc_p(d, bb) + m(a) * term
+          end do
+        end if
+        if (do_av) then
+          do d = 1, dim
+            term = pf(kb) * xb(d, kb)
+            acc_av(d, a) = acc_av(d, a) - m(bb) * term
+            acc_av(d, bb) = acc_av(d, bb) + m(a) * term
+          end do
+        end if
+        if (do_mv) then
+          acc_mv(:, a) = acc_mv(:, a) + m(bb) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
+          acc_mv(:, bb) = acc_mv(:, bb) - m(a) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
+        end if
+      end do
+    end do
+    if (cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
+  end subroutine fused_pass
+
+end module sph_momentum
