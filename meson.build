@@ -74,7 +74,10 @@ core_sources = files(
   'fortran/sph_accuracy.f90',
   'fortran/sph_momentum.f90',
 )
-core_lib = static_library('sph_core', core_sources, pic: true)
+# OpenMP: the fused pass of sph_momentum runs its pairs on the threads (OMP_NUM_THREADS);
+# without a compiler that has it, the same code builds serial (its directives are comments).
+omp = dependency('openmp', language: 'fortran', required: get_option('openmp'))
+core_lib = static_library('sph_core', core_sources, pic: true, dependencies: omp)
 
 # f2py reads the facade alone and generates the C wrapper.
 facade = files('fortran/sph_facade.f90')
@@ -92,7 +95,7 @@ py.extension_module(
   [facade, core_wrapper, incdir_f2py / 'fortranobject.c'],
   include_directories: np_inc,
   link_with: core_lib,
-  dependencies: py_dep,
+  dependencies: [py_dep, omp],
   install: true,
   subdir: 'pysph_edu',
 )

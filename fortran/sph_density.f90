@@ -6,6 +6,7 @@
 module sph_density
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
+  use sph_eos, only: sound_speed_squared
   implicit none
   private
   public :: summation_density, continuity_rate, shepard_density, density_diffusion_rate
@@ -117,7 +118,7 @@ contains
   !> Fluid-fluid pairs only (Fourtakas et al.), b <= n_fluid.
   !> Each pair adds $+V_b\,d$ to a and $-V_a\,d$ to b, so $\sum_a V_a D_a = 0$.
   pure subroutine density_diffusion_rate(n_fluid, delta, h, c0, rho0, b, gamma, g, hydrostatic, &
-                                         m, rho, x, pair_i, pair_j, f, drhodt, status)
+                                         m, rho, x, pair_i, pair_j, f, drhodt, status, c2_of)
     integer, intent(in) :: n_fluid                    !< particles 1..n_fluid are fluid
     real(dp), intent(in) :: delta                     !< delta, 0.1 (Molteni & Colagrossi)
     real(dp), intent(in) :: h, c0                     !< smoothing length, speed of sound
@@ -130,6 +131,7 @@ contains
     real(dp), contiguous, intent(in) :: f(:)          !< F_ab per pair
     real(dp), contiguous, intent(inout) :: drhodt(:)  !< d rho / dt, added to
     integer, intent(out) :: status                    !< status_no_memory, or ok
+    real(dp), contiguous, intent(in), optional :: c2_of(:)  !< c^2 of the fluid, if known
     real(dp), allocatable :: c2(:)
     integer :: k, a, bb, d
     real(dp) :: coeff, g_dot_x, drho_h, term
@@ -137,7 +139,11 @@ contains
     allocate (c2(n_fluid), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
-    c2 = gamma * b / rho0 * (rho(1:n_fluid) / rho0)**(gamma - 1.0_dp)  ! c^2 of Eq. (8)
+    if (present(c2_of)) then
+      c2 = c2_of(1:n_fluid)
+    else
+      c2 = sound_speed_squared(rho(1:n_fluid), rho0, b, gamma)  ! c^2 of Eq. (8), sph_eos
+    end if
     do k = 1, size(pair_i)
       a = pair_i(k)
       bb = pair_j(k)

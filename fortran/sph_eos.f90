@@ -4,7 +4,7 @@ module sph_eos
   use sph_kinds, only: dp
   implicit none
   private
-  public :: tait_pressure, tait_density, tait_b
+  public :: tait_pressure, tait_density, tait_b, sound_speed_squared
 
 contains
 
@@ -40,5 +40,17 @@ contains
     real(dp), intent(in) :: p, rho0, b, gamma
     rho = rho0 * max(1.0_dp + p / b, 0.0_dp)**(1.0_dp / gamma)
   end function tait_density
+
+  !> The squared speed of sound of the Tait equation, Eq. (8) differentiated:
+  !> $c^2(\rho) = \frac{dP}{d\rho} = \frac{\gamma B}{\rho_0}\left(\frac{\rho}{\rho_0}\right)^{\gamma - 1}$
+  !> (c0^2 at rho0). A whole gamma - 1 is a whole power, by multiplications.
+  pure elemental real(dp) function sound_speed_squared(rho, rho0, b, gamma) result(c2)
+    real(dp), intent(in) :: rho, rho0, b, gamma  !< density; Eq. (8)'s rho0, B, gamma
+    if (gamma == aint(gamma)) then
+      c2 = gamma * b / rho0 * (rho / rho0)**(nint(gamma) - 1)
+    else
+      c2 = gamma * b / rho0 * (rho / rho0)**(gamma - 1.0_dp)
+    end if
+  end function sound_speed_squared
 
 end module sph_eos

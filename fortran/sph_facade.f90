@@ -47,7 +47,7 @@ module sph_facade
   use sph_accuracy, only: core_check_fluid_state => check_fluid_state
   implicit none
   private
-  public :: tables, build_info
+  public :: tables, build_info, threads
   public :: kernel, support_factor, lattice_moments, interpolate_at_points
   public :: direct_search, grid_search, neighbour_lists, split_pairs
   public :: pair_kernels, neighbour_kernels
@@ -88,6 +88,18 @@ contains
     version = compiler_version()
     options = compiler_options()
   end subroutine build_info
+
+  !> The OpenMP threads of the fused pass: with wanted > 0, use that many from now on
+  !> (omp_set_num_threads); `used` is how many a parallel region gets (1 in a serial build).
+  subroutine threads(wanted, used)
+    !$ use omp_lib, only: omp_get_max_threads, omp_set_num_threads
+    integer, intent(in) :: wanted
+    integer, intent(out) :: used
+    !$ if (wanted > 0) call omp_set_num_threads(wanted)
+    used = 1
+    !$ used = omp_get_max_threads()
+    if (wanted < 0) used = -1
+  end subroutine threads
 
   ! ---------------------------------------------------------------- kernels
 
@@ -646,7 +658,8 @@ contains
   subroutine fluid_rates(dim, n, n_fluid, fused, n_sw, switches, kernel_id, h, c0, rho0, b, &
                          gamma, g, g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, &
                          lj_r0, x, v, m, rho, p, max_pairs, n_pairs, pair_i, pair_j, max_lj, &
-                         n_lj, lj_i, lj_j, w, f, dvdt, drhodt, v_visc, n_ran, ran, status)
+                         n_lj, lj_i, lj_j, w, f, dvdt, drhodt, v_visc, n_ran, ran, n_within, &
+                         status)
     integer, intent(in) :: dim, n, n_fluid, fused, n_sw, kernel_id, max_pairs, n_pairs
     integer, intent(in) :: max_lj, n_lj, n_ran
     integer, intent(in) :: switches(n_sw), pair_i(max_pairs), pair_j(max_pairs)
@@ -656,8 +669,9 @@ contains
     real(dp), intent(in out) :: m(n), rho(n), p(n), w(max_pairs), f(max_pairs)
     real(dp), intent(in out) :: dvdt(dim, n), drhodt(n), v_visc(dim, n)
     !f2py intent(in,out) :: m, rho, p, w, f, dvdt, drhodt, v_visc
-    integer, intent(out) :: ran(n_ran), status
+    integer, intent(out) :: ran(n_ran), n_within, status
     ran = 0
+    n_within = 0
     status = kernel_arguments(kernel_id, dim, h)
     if (status == status_ok .and. (n_sw /= n_switches .or. n_ran /= n_terms .or. &
         n_fluid < 0 .or. n_fluid > n .or. n_pairs < 0 .or. n_pairs > max_pairs .or. &
@@ -669,7 +683,7 @@ contains
                           g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, &
                           v, m, rho, p, pair_i(:n_pairs), pair_j(:n_pairs), lj_i(:n_lj), &
                           lj_j(:n_lj), w(:n_pairs), f(:n_pairs), dvdt, drhodt, v_visc, ran, &
-                          status)
+                          n_within, status)
   end subroutine fluid_rates
 
   !> The checks of fluid_evaluate and fluid_time_steps: sizes and indices.
@@ -713,7 +727,7 @@ contains
   !> walls as planes reflect the particles that cross them. The integrators' own state
   !> (v_half, rho_half, dt_prev, started; x0, v0, rho0_step) and the run's counters are
   !> updated in place. stop: 0 the steps taken, 1 t_end, 2 a snapshot due, 3 a bad dt.
-  subroutine fluid_time_steps(dim, n, n_fluid, leapfrog, continuity, grid, r_cut, n_searched, &
+  subroutine fluid_time_steps(dim, n, n_fluid, leapfrog, continuity, grid, r_cut, skin, n_searched, &
                               n_sph, fused, n_sw, switches, kernel_id, h, c0, rho0, b, gamma, g, &
                               g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
                               courant, nu_cfl, fixed_dt, dt_floor, check_on, t_end, t_output, &
@@ -725,8 +739,9 @@ contains
     integer, intent(in) :: dim, n, n_fluid, leapfrog, continuity, grid, n_searched, n_sph
     integer, intent(in) :: fused, n_sw, kernel_id, check_on, n_planes, reflecting, n_steps, n_ran
     integer, intent(in) :: switches(n_sw)
-    real(dp), intent(in) :: r_cut, h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha, av_beta
-    real(dp), intent(in) :: nu, delta, volume, w_self, lj_d, lj_r0, courant, nu_cfl, fixed_dt
+    real(dp), intent(in) :: r_cut, skin, h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha
+    real(dp), intent(in) :: av_beta, nu, delta, volume, w_self, lj_d, lj_r0, courant, nu_cfl
+    real(dp), intent(in) :: fixed_dt
     real(dp), intent(in) :: dt_floor, t_end, t_output, normal(dim, n_planes), offset(n_planes)
     real(dp), intent(in) :: restitution
     real(dp), intent(in out) :: x(dim, n), v(dim, n), m(n), rho(n), p(n), dvdt(dim, n)
@@ -747,7 +762,9 @@ contains
     if (status == status_ok .and. n_steps < 0) status = status_bad_argument
     if (status /= status_ok) return
     begun = started /= 0
-    call core_fluid_time_steps(leapfrog /= 0, continuity /= 0, grid /= 0, r_cut, n_searched, &
+    if (status == status_ok .and. .not. (skin >= 0.0_dp)) status = status_bad_argument
+    if (status /= status_ok) return
+    call core_fluid_time_steps(leapfrog /= 0, continuity /= 0, grid /= 0, r_cut, skin, n_searched, &
                                n_sph, fused /= 0, switches /= 0, kernel_id, n_fluid, h, c0, &
                                rho0, b, gamma, g, g_body, av_alpha, av_beta, nu, delta, volume, &
                                w_self, lj_d, lj_r0, courant, nu_cfl, fixed_dt, dt_floor, &

@@ -245,6 +245,19 @@ contains
     call reflect(walls, x, v, bounces)
   end subroutine predictor_corrector
 
+  !> True when a particle has moved farther than `limit` from where it was listed.
+  pure logical function moved_beyond(x, x_listed, limit) result(moved)
+    real(dp), contiguous, intent(in) :: x(:, :), x_listed(:, :)
+    real(dp), intent(in) :: limit
+    real(dp) :: largest
+    integer :: a
+    largest = 0.0_dp
+    do a = 1, size(x, 2)
+      largest = max(largest, sum((x(:, a) - x_listed(:, a))**2))
+    end do
+    moved = .not. largest <= limit**2  ! a NaN position searches again (and fails there)
+  end function moved_beyond
+
   !> Step 2 for walls as planes (Fig. 5), when the case has them: reflect the fluid
   !> particles that crossed one (sph_boundaries::reflect_planes).
   pure subroutine reflect(walls, x, v, bounces)
@@ -259,6 +272,8 @@ contains
 
   !> The loop of Fig. 8 for a fluid, up to n_steps steps in one call, each step as the
   !> loop takes it one at a time: 11 the time step (`cfl_time_step`, or `fixed_dt`),
+  !> 3 the pair list (searched again only when a particle has moved more than half the
+  !> `skin` since the last search: a Verlet list),
   !> the integrator (`leapfrog`, or `predictor` and `predictor_corrector`) with steps 2
   !> to 10 (sph_momentum::fluid_evaluate: the search and the rates) where its scheme
   !> needs them, and the deepest particle behind a wall plane. It stops early when the
@@ -267,7 +282,7 @@ contains
   !> Not pure: it reads the clock, to book the time of the search, of the rates and of
   !> the rest (`seconds`: search, rates, the rest). `ran` says which terms the evaluations
   !> computed (sph_momentum's list).
-  subroutine fluid_time_steps(use_leapfrog, continuity, grid, r_cut, n_searched, n_sph, fused, &
+  subroutine fluid_time_steps(use_leapfrog, continuity, grid, r_cut, skin, n_searched, n_sph, fused, &
                               switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
                               av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
                               courant, nu_cfl, fixed_dt, dt_floor, check, t_end, t_output, &
@@ -278,6 +293,7 @@ contains
                               stopped, ran, seconds, status)
     logical, intent(in) :: use_leapfrog, continuity, grid, fused, check
     real(dp), intent(in) :: r_cut                       !< support radius k*h
+    real(dp), intent(in) :: skin                        !< the list holds pairs within r_cut + skin
     integer, intent(in) :: n_searched, n_sph, kernel_id, n_fluid
     logical, intent(in) :: switch(n_switches)           !< sph_momentum's switches
     real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta, volume
@@ -310,6 +326,8 @@ contains
     integer, intent(out) :: status                      !< from the search or the rates
     type(pair_store) :: store
     type(planes_t) :: walls
+    real(dp), allocatable :: x_listed(:, :)             ! the fluid's positions at the search
+    logical :: listed
     integer :: k, limit, nf, ran_now(n_terms)
     integer(int64) :: tick0, tick1, rate
     real(dp) :: dt
@@ -317,6 +335,8 @@ contains
     stopped = stop_steps
     status = status_ok
     walls = planes_t(normal, offset, restitution, reflecting)
+    listed = .false.
+    allocate (x_listed(size(x, 1), nf))
     dt_taken = 0.0_dp
     call system_clock(tick0, rate)
     do k = 1, n_steps
@@ -369,24 +389,31 @@ contains
     !> (seconds(2)), the time of both taken out of the rest (seconds(3)).
     subroutine evaluate()
       integer(int64) :: e0, e1, e2
-      integer :: top
+      integer :: top, within
       call system_clock(e0)
-      call search_pairs(store, grid, x(:, :n_searched), r_cut, n_fluid, n_sph, status)
+      ! 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
+      !   moved more than skin/2 since (a pair then cannot have come closer than r_cut
+      !   unseen). The walls never move.
+      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin)) then
+        call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status)
+        if (status /= status_ok) return
+        x_listed = x(:, :nf)
+        listed = .true.
+      end if
       call system_clock(e1)
-      if (status /= status_ok) return
       top = size(store%pair_i)
       call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
                        av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, &
                        rho, p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
                        store%pair_i(top - store%n_far + 1:), &
                        store%pair_j(top - store%n_far + 1:), store%w(:store%n_near), &
-                       store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, status)
+                       store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, within, status)
       call system_clock(e2)
       seconds(1) = seconds(1) + real(e1 - e0, dp) / real(rate, dp)
       seconds(2) = seconds(2) + real(e2 - e1, dp) / real(rate, dp)
       seconds(3) = seconds(3) - real(e2 - e0, dp) / real(rate, dp)
       ran = max(ran, ran_now)
-      n_pairs = store%n_near
+      n_pairs = within
     end subroutine evaluate
   end subroutine fluid_time_steps
 

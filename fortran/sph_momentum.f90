@@ -18,10 +18,12 @@
 !> Summation density and the CSPM matrices need the kernel values before the
 !> pass; with those switched on, the fused form stores them first too.
 module sph_momentum
+  !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
-  use sph_kernels, only: kernel_and_factor, kernel_alpha, pair_kernels, block_kernels
-  use sph_eos, only: tait_pressure
+  use sph_kernels, only: kernel_and_factor, kernel_alpha, pair_kernels, block_kernels, &
+                         support_factor
+  use sph_eos, only: tait_pressure, sound_speed_squared
   use sph_density, only: summation_density, shepard_density, continuity_rate, &
                          density_diffusion_rate, continuity_pair, density_diffusion_pair, &
                          hydrostatic_density_difference
@@ -74,10 +76,10 @@ contains
   !> and viscous velocity from the fluid (Adami et al. 2012) into the wall entries and
   !> `v_visc`; d rho/dt of Eq. (9) with its diffusion; dv/dt of Eq. (10).
   !> `w` and `f` are work arrays of the size of the pair list.
-  pure subroutine fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
+  subroutine fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
                               g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
                               x, v, m, rho, p, pair_i, pair_j, lj_i, lj_j, w, f, dvdt, drhodt, &
-                              v_visc, ran, status)
+                              v_visc, ran, n_within, status)
     logical, intent(in) :: fused                      !< one pass (true) or one loop per term
     logical, intent(in) :: switch(n_switches)         !< sw_summation ... sw_momentum
     integer, intent(in) :: kernel_id                  !< sph_kernels identifier
@@ -99,19 +101,21 @@ contains
     real(dp), contiguous, intent(out) :: drhodt(:)            !< d rho/dt, fluid entries
     real(dp), contiguous, intent(out) :: v_visc(:, :)         !< velocity the Morris term sees
     integer, intent(out) :: ran(n_terms)                      !< 1 for each term evaluated
+    integer, intent(out) :: n_within                          !< SPH pairs within the support
     integer, intent(out) :: status                            !< status_no_memory, or ok
     real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
-    real(dp), allocatable :: fresh(:), l_mat(:, :, :)
+    real(dp), allocatable :: fresh(:), l_mat(:, :, :), c2(:)
     logical :: continuity, surface
     integer :: n, dim
 
     n = size(x, 2)
     dim = size(x, 1)
     ran = 0
+    n_within = 0
     dvdt = 0.0_dp
     drhodt = 0.0_dp
     allocate (acc_c(n), acc_d(n), acc_p(dim, n), acc_av(dim, n), acc_mv(dim, n), fresh(n), &
-              l_mat(dim, dim, n), stat=status)
+              l_mat(dim, dim, n), c2(n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
     acc_c = 0.0_dp
@@ -160,6 +164,10 @@ contains
     else
       v_visc = v
     end if
+    ! c^2 of Eq. (8) of the fluid (the density diffusion's), once for both loop forms
+    c2 = 0.0_dp
+    if (continuity .and. switch(sw_diffusion)) &
+      c2(1:n_fluid) = sound_speed_squared(rho(1:n_fluid), rho0, b, gamma)
     ! 7 the CSPM matrices, before the pressure term that they correct
     if (surface .and. switch(sw_cspm)) then
       call cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status)
@@ -169,15 +177,17 @@ contains
     ! 6 and 7: the pair sums, each term into its own accumulator
     if (fused) then
       call fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, av_beta, &
-                      nu, delta, x, v, v_visc, m, rho, p, pair_i, pair_j, l_mat, acc_c, acc_d, &
-                      acc_p, acc_av, acc_mv, status)
+                      nu, delta, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, acc_c, &
+                      acc_d, acc_p, acc_av, acc_mv, n_within, status)
       if (status /= status_ok) return
     else
+      ! a pair of a list kept with a skin beyond the support has W = F = 0 and adds zeros
+      n_within = count(w /= 0.0_dp .or. f /= 0.0_dp)
       if (continuity) call continuity_rate(m, x, v, pair_i, pair_j, f, acc_c)
       if (continuity .and. switch(sw_diffusion)) then
         call density_diffusion_rate(n_fluid, delta, h, c0, rho0, b, gamma, g, &
                                     switch(sw_hydrostatic), m, rho, x, pair_i, pair_j, f, &
-                                    acc_d, status)
+                                    acc_d, status, c2)
         if (status /= status_ok) return
       end if
       if (surface .and. switch(sw_cspm)) then
@@ -216,7 +226,7 @@ contains
   !> (sph_search: particles 1 .. n_searched, pairs of two walls left out, those with the
   !> type I contour, beyond particle n_sph, written apart), then `fluid_rates` on the two
   !> lists. n_pairs and n_lj are how many SPH and contour pairs were found.
-  pure subroutine fluid_evaluate(grid, r_cut, n_searched, n_sph, fused, switch, kernel_id, &
+  subroutine fluid_evaluate(grid, r_cut, n_searched, n_sph, fused, switch, kernel_id, &
                                  n_fluid, h, c0, rho0, b, gamma, g, g_body, av_alpha, av_beta, &
                                  nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, p, dvdt, &
                                  drhodt, v_visc, ran, n_pairs, n_lj, status)
@@ -244,8 +254,7 @@ contains
                      p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
                      store%pair_i(top - store%n_far + 1:), store%pair_j(top - store%n_far + 1:), &
                      store%w(:store%n_near), store%f(:store%n_near), dvdt, drhodt, v_visc, ran, &
-                     status)
-    n_pairs = store%n_near
+                     n_pairs, status)
     n_lj = store%n_far
   end subroutine fluid_evaluate
 
@@ -295,7 +304,7 @@ contains
     real(dp), contiguous, intent(out) :: v_visc(:, :)
     integer, intent(out) :: status
     real(dp), allocatable :: sum_w(:), sum_p(:)
-    real(dp) :: alpha, inv_h, r2, wk, fk, g_dot_x
+    real(dp) :: alpha, inv_h, r2, wk, fk, g_dot_x, r2_support
     integer :: k, d, fl, wl, n
     n = size(x, 2)
     allocate (sum_w(n), sum_p(n), stat=status)
@@ -303,6 +312,7 @@ contains
     if (status /= status_ok) return
     alpha = kernel_alpha(kernel_id, size(x, 1), h)
     inv_h = 1.0_dp / h
+    r2_support = (support_factor(kernel_id) * h)**2
     sum_w = 0.0_dp
     sum_p = 0.0_dp
     v_visc(:, 1:n_fluid) = v(:, 1:n_fluid)
@@ -315,6 +325,7 @@ contains
       do d = 1, size(x, 1)
         r2 = r2 + (x(d, fl) - x(d, wl))**2
       end do
+      if (.not. r2 < r2_support) cycle  ! beyond the support (a list kept with a skin): W = 0
       call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
       g_dot_x = 0.0_dp  ! g . X_wf
       do d = 1, size(x, 1)
@@ -336,23 +347,26 @@ contains
   !> sph_forces). In (1) and (2) no pair waits on another, so that the square roots and
   !> divisions of many pairs are under way at once. Per-particle factors (P/rho^2,
   !> volumes m/rho, c^2) are computed once, before the pass.
-  pure subroutine fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, &
-                             av_beta, nu, delta, x, v, v_visc, m, rho, p, pair_i, pair_j, l_mat, &
-                             acc_c, acc_d, acc_p, acc_av, acc_mv, status)
+  subroutine fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, &
+                        av_beta, nu, delta, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, &
+                        acc_c, acc_d, acc_p, acc_av, acc_mv, n_within, status)
     integer, intent(in) :: kernel_id, n_fluid
     logical, intent(in) :: switch(n_switches)
     real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta
     real(dp), contiguous, intent(in) :: g(:), x(:, :), v(:, :), v_visc(:, :)
     real(dp), contiguous, intent(in) :: m(:), rho(:), p(:), l_mat(:, :, :)
+    real(dp), contiguous, intent(in) :: c2(:)         !< c^2 of the fluid (0 for walls)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:)
     real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)
+    integer, intent(out) :: n_within                  !< pairs within the kernel's support
     integer, intent(out) :: status
-    real(dp), allocatable :: p_rho2(:), vol(:), c2(:), grad_p(:, :)
-    real(dp) :: alpha, inv_h, coeff, term, g_dot_x, drho_h
-    real(dp), dimension(block_size) :: r2b, wb, fb, vxb, tc, td, sp, pf, cm
-    real(dp) :: xb(3, block_size)
-    integer :: k, a, bb, d, dim, n, first, nb, kb
+    real(dp), allocatable :: p_rho2(:), vol(:), grad_p(:, :)
+    real(dp), allocatable :: c_t(:, :), d_t(:, :)                  ! per thread (last index)
+    real(dp), allocatable :: p_t(:, :, :), av_t(:, :, :), mv_t(:, :, :), g_t(:, :, :)
+    real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
+    real(dp) :: alpha, inv_h, coeff, r2_support
+    integer :: dim, n, first, nt, t, k, a, i_m, i_rho, i_pr2, i_vol
     logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv, need_vx
     dim = size(x, 1)
     n = size(x, 2)
@@ -364,118 +378,196 @@ contains
     do_av = do_p .and. switch(sw_artificial)
     do_mv = do_p .and. switch(sw_morris)
     need_vx = do_c .or. do_av
-    allocate (p_rho2(n), vol(n), c2(n), grad_p(dim, n), stat=status)
+    allocate (p_rho2(n), vol(n), grad_p(dim, n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
     alpha = kernel_alpha(kernel_id, dim, h)
     inv_h = 1.0_dp / h
+    r2_support = (support_factor(kernel_id) * h)**2
+    n_within = 0
     coeff = 2.0_dp * delta * h * c0
     p_rho2 = p / rho**2
     vol = m / rho
-    c2 = 0.0_dp
-    if (do_d) c2(1:n_fluid) = gamma * b / rho0 * (rho(1:n_fluid) / rho0)**(gamma - 1.0_dp)  ! Eq. (8)
+    ! what a pair reads of each particle, side by side (one cache line in 2D): X, v, m,
+    ! rho, P/rho^2, m/rho
+    i_m = 2 * dim + 1
+    i_rho = i_m + 1
+    i_pr2 = i_m + 2
+    i_vol = i_m + 3
+    allocate (q(i_vol, n), stat=status)
+    status = allocation_status(status)
+    if (status /= status_ok) return
+    q(1:dim, :) = x
+    q(dim + 1:2 * dim, :) = v
+    q(i_m, :) = m
+    q(i_rho, :) = rho
+    q(i_pr2, :) = p_rho2
+    q(i_vol, :) = vol
     grad_p = 0.0_dp
-    xb = 0.0_dp
-    vxb = 0.0_dp
-    do first = 1, size(pair_i), block_size
+    nt = 1
+    !$ nt = omp_get_max_threads()
+    if (nt == 1 .or. size(pair_i) <= block_size) then
+      do first = 1, size(pair_i), block_size
+        call pass_block(first, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
+      end do
+    else
+      ! Threads take contiguous runs of blocks, each adding into its own accumulators,
+      ! which are then added in the order of the threads: the same numbers for the same
+      ! number of threads, and within round-off of one thread's (no atomics, no race).
+      allocate (c_t(merge(n, 0, do_c), 0:nt - 1), d_t(merge(n, 0, do_d), 0:nt - 1), &
+                p_t(dim, merge(n, 0, do_p .and. .not. cspm), 0:nt - 1), &
+                av_t(dim, merge(n, 0, do_av), 0:nt - 1), mv_t(dim, merge(n, 0, do_mv), 0:nt - 1), &
+                g_t(dim, merge(n, 0, cspm), 0:nt - 1), stat=status)
+      status = allocation_status(status)
+      if (status /= status_ok) return
+      !$omp parallel default(shared) private(t, first, k, a) reduction(+:n_within)
+      t = 0
+      !$ t = omp_get_thread_num()
+      c_t(:, t) = 0.0_dp
+      d_t(:, t) = 0.0_dp
+      p_t(:, :, t) = 0.0_dp
+      av_t(:, :, t) = 0.0_dp
+      mv_t(:, :, t) = 0.0_dp
+      g_t(:, :, t) = 0.0_dp
+      !$omp do schedule(static)
+      do first = 1, size(pair_i), block_size
+        call pass_block(first, c_t(:, t), d_t(:, t), p_t(:, :, t), av_t(:, :, t), mv_t(:, :, t), &
+                        g_t(:, :, t), n_within)
+      end do
+      !$omp end do
+      !$omp do schedule(static)
+      do a = 1, n
+        do k = 0, nt - 1
+          if (do_c) acc_c(a) = acc_c(a) + c_t(a, k)
+          if (do_d) acc_d(a) = acc_d(a) + d_t(a, k)
+          if (do_p .and. .not. cspm) acc_p(:, a) = acc_p(:, a) + p_t(:, a, k)
+          if (do_av) acc_av(:, a) = acc_av(:, a) + av_t(:, a, k)
+          if (do_mv) acc_mv(:, a) = acc_mv(:, a) + mv_t(:, a, k)
+          if (cspm) grad_p(:, a) = grad_p(:, a) + g_t(:, a, k)
+        end do
+      end do
+      !$omp end do
+      !$omp end parallel
+    end if
+    if (cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
+
+  contains
+
+    !> The pairs first .. first + block_size - 1 (or to the end), into the accumulators given.
+    subroutine pass_block(first, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
+      integer, intent(in) :: first
+      real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :)
+      real(dp), contiguous, intent(inout) :: acc_mv(:, :), grad_p(:, :)
+      integer, intent(inout) :: n_within
+      real(dp) :: term, g_dot_x, drho_h
+      real(dp), dimension(block_size) :: r2b, wb, fb, vxb, tc, td, sp, pf, cm
+      real(dp) :: xb(3, block_size)
+      integer :: ib(block_size), jb(block_size)
+      integer :: a, bb, d, nb, kb, nk
+      xb = 0.0_dp
+      vxb = 0.0_dp
       nb = min(block_size, size(pair_i) - first + 1)
-      ! (1) the geometry of the block's pairs
+      ! (1) the geometry of the block's pairs; those of a list kept with a skin that are
+      !     not within the support (they would add zeros) are dropped here
+      nk = 0
       do kb = 1, nb
         a = pair_i(first + kb - 1)
         bb = pair_j(first + kb - 1)
-        r2b(kb) = 0.0_dp
+        ib(nk + 1) = a
+        jb(nk + 1) = bb
+        r2b(nk + 1) = 0.0_dp
         do d = 1, dim
-          xb(d, kb) = x(d, a) - x(d, bb)
-          r2b(kb) = r2b(kb) + xb(d, kb)**2
+          xb(d, nk + 1) = q(d, a) - q(d, bb)
+          r2b(nk + 1) = r2b(nk + 1) + xb(d, nk + 1)**2
         end do
         if (need_vx) then
-          vxb(kb) = 0.0_dp  ! v_ab . X_ab
+          vxb(nk + 1) = 0.0_dp  ! v_ab . X_ab
           do d = 1, dim
-            vxb(kb) = vxb(kb) + (v(d, a) - v(d, bb)) * xb(d, kb)
+            vxb(nk + 1) = vxb(nk + 1) + (q(dim + d, a) - q(dim + d, bb)) * xb(d, nk + 1)
           end do
         end if
+        nk = nk + merge(1, 0, r2b(nk + 1) < r2_support)
       end do
+      n_within = n_within + nk
       ! (2) 5 the kernels, and the factor of each term, pair by pair
-      call block_kernels(kernel_id, alpha, inv_h, r2b(:nb), wb(:nb), fb(:nb))
-      if (do_c) tc(:nb) = continuity_pair(vxb(:nb), fb(:nb))                 ! Eq. (9)
+      call block_kernels(kernel_id, alpha, inv_h, r2b(:nk), wb(:nk), fb(:nk))
+      if (do_c) tc(:nk) = continuity_pair(vxb(:nk), fb(:nk))                 ! Eq. (9)
       if (do_d) then                                     ! its diffusion, fluid pairs only
-        do kb = 1, nb
-          a = pair_i(first + kb - 1)
-          bb = pair_j(first + kb - 1)
+        do kb = 1, nk
+          a = ib(kb)
+          bb = jb(kb)
           drho_h = 0.0_dp
           if (hydro) then
             g_dot_x = 0.0_dp
             do d = 1, dim
               g_dot_x = g_dot_x + g(d) * xb(d, kb)
             end do
-            drho_h = hydrostatic_density_difference(rho(a), rho(bb), c2(a), c2(bb), g_dot_x)
+            drho_h = hydrostatic_density_difference(q(i_rho, a), q(i_rho, bb), c2(a), c2(bb), g_dot_x)
           end if
-          td(kb) = merge(density_diffusion_pair(coeff, rho(a), rho(bb), drho_h, fb(kb)), &
+          td(kb) = merge(density_diffusion_pair(coeff, q(i_rho, a), q(i_rho, bb), drho_h, fb(kb)), &
                          0.0_dp, bb <= n_fluid)
         end do
       end if
       if (do_p .and. .not. cspm) then                    ! Eq. (6)
-        do kb = 1, nb
-          sp(kb) = pressure_pair(p_rho2(pair_i(first + kb - 1)), p_rho2(pair_j(first + kb - 1)), &
+        do kb = 1, nk
+          sp(kb) = pressure_pair(q(i_pr2, ib(kb)), q(i_pr2, jb(kb)), &
                                  fb(kb))
         end do
       else if (cspm) then                                ! its CSPM form
-        do kb = 1, nb
-          sp(kb) = (p(pair_j(first + kb - 1)) - p(pair_i(first + kb - 1))) * fb(kb)
+        do kb = 1, nk
+          sp(kb) = (p(jb(kb)) - p(ib(kb))) * fb(kb)
         end do
       end if
       if (do_av) then                                    ! artificial viscosity
-        do kb = 1, nb
-          pf(kb) = artificial_viscosity_pair(vxb(kb), r2b(kb), rho(pair_i(first + kb - 1)), &
-                                             rho(pair_j(first + kb - 1)), c0, av_alpha, av_beta, &
+        do kb = 1, nk
+          pf(kb) = artificial_viscosity_pair(vxb(kb), r2b(kb), q(i_rho, ib(kb)), &
+                                             q(i_rho, jb(kb)), c0, av_alpha, av_beta, &
                                              h) * fb(kb)
         end do
       end if
       if (do_mv) then                                    ! laminar viscosity, Eq. (14)
-        do kb = 1, nb
-          cm(kb) = morris_pair(nu, h, rho(pair_i(first + kb - 1)), rho(pair_j(first + kb - 1)), &
+        do kb = 1, nk
+          cm(kb) = morris_pair(nu, h, q(i_rho, ib(kb)), q(i_rho, jb(kb)), &
                                r2b(kb), fb(kb))
         end do
       end if
       ! (3) each term to both particles of each pair
-      do kb = 1, nb
-        k = first + kb - 1
-        a = pair_i(k)
-        bb = pair_j(k)
+      do kb = 1, nk
+        a = ib(kb)
+        bb = jb(kb)
         if (do_c) then
-          acc_c(a) = acc_c(a) + m(bb) * tc(kb)
-          acc_c(bb) = acc_c(bb) + m(a) * tc(kb)
+          acc_c(a) = acc_c(a) + q(i_m, bb) * tc(kb)
+          acc_c(bb) = acc_c(bb) + q(i_m, a) * tc(kb)
         end if
         if (do_d) then
-          acc_d(a) = acc_d(a) + vol(bb) * td(kb)
-          acc_d(bb) = acc_d(bb) - vol(a) * td(kb)
+          acc_d(a) = acc_d(a) + q(i_vol, bb) * td(kb)
+          acc_d(bb) = acc_d(bb) - q(i_vol, a) * td(kb)
         end if
         if (cspm) then
           do d = 1, dim
-            grad_p(d, a) = grad_p(d, a) + vol(bb) * sp(kb) * xb(d, kb)
-            grad_p(d, bb) = grad_p(d, bb) + vol(a) * sp(kb) * xb(d, kb)
+            grad_p(d, a) = grad_p(d, a) + q(i_vol, bb) * sp(kb) * xb(d, kb)
+            grad_p(d, bb) = grad_p(d, bb) + q(i_vol, a) * sp(kb) * xb(d, kb)
           end do
         else if (do_p) then
           do d = 1, dim
             term = sp(kb) * xb(d, kb)
-            acc_p(d, a) = acc_p(d, a) - m(bb) * term
-            acc_p(d, bb) = acc_p(d, bb) + m(a) * term
+            acc_p(d, a) = acc_p(d, a) - q(i_m, bb) * term
+            acc_p(d, bb) = acc_p(d, bb) + q(i_m, a) * term
           end do
         end if
         if (do_av) then
           do d = 1, dim
             term = pf(kb) * xb(d, kb)
-            acc_av(d, a) = acc_av(d, a) - m(bb) * term
-            acc_av(d, bb) = acc_av(d, bb) + m(a) * term
+            acc_av(d, a) = acc_av(d, a) - q(i_m, bb) * term
+            acc_av(d, bb) = acc_av(d, bb) + q(i_m, a) * term
           end do
         end if
         if (do_mv) then
-          acc_mv(:, a) = acc_mv(:, a) + m(bb) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
-          acc_mv(:, bb) = acc_mv(:, bb) - m(a) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
+          acc_mv(:, a) = acc_mv(:, a) + q(i_m, bb) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
+          acc_mv(:, bb) = acc_mv(:, bb) - q(i_m, a) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
         end if
       end do
-    end do
-    if (cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
+    end subroutine pass_block
   end subroutine fused_pass
 
 end module sph_momentum

@@ -6,6 +6,7 @@ with the Fortran parameters (``sph_facade::tables``).
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -13,7 +14,11 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from . import _core
+# The OpenMP threads of the core wait for work asleep, not spinning, unless told otherwise:
+# on a shared machine a spinning thread takes a core from someone else between two calls.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from . import _core  # noqa: E402  (after the environment the OpenMP runtime reads)
 
 
 class _RecordingFacade:
@@ -179,6 +184,11 @@ def fortran_tables() -> dict[str, list[int]]:
     n, ids, supports, statuses = core.tables()
     return {"kernel_ids": ids[:n].tolist(), "supports": supports[:n].tolist(),
             "statuses": statuses.tolist()}
+
+
+def threads() -> int:
+    """The OpenMP threads a fused pass runs on (``OMP_NUM_THREADS``; 1 in a serial build)."""
+    return int(core.threads(wanted=0))
 
 
 def build_info() -> dict[str, str]:

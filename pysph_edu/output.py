@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fortran import build_info, note
+from ._fortran import build_info, note, threads
 from .errors import RunFolderError
 from .paths import LOCK, inside
 
@@ -97,7 +97,8 @@ def provenance() -> dict[str, Any]:
                                       check=True).stdout.strip() or None
         except (OSError, subprocess.SubprocessError):
             revision = None
-    return {"version": package_version(), "git_revision": revision, **build_info()}
+    return {"version": package_version(), "git_revision": revision, **build_info(),
+            "openmp_threads": threads()}
 
 
 def package_version() -> str:

@@ -38,7 +38,7 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
-from ._fortran import FortranError
+from ._fortran import FortranError, core
 from .case import Case, CaseError, resolve_case_path
 from .driver import run
 from .errors import BlowUp, Interrupted, RunFolderError
@@ -258,11 +258,13 @@ def _own_folder(folder: Path, sweep: Sweep, label: str, print_: str) -> str:
 
 
 def _member(conn: Connection, stop: Any, case: str | Case, values: dict[str, Any],
-            folder: str | None) -> None:
+            folder: str | None, threads: int = 0) -> None:
     """A local worker process: one variant, its row sent back through ``conn``."""
     os.setpgrp()  # Ctrl-C at the terminal reaches the sweep alone; it tells us to stop
     for sig in (signal.SIGINT, signal.SIGHUP):
         signal.signal(sig, signal.SIG_IGN)
+    if threads > 0:
+        core.threads(wanted=threads)  # the workers share the cores: no more threads than that
     conn.send(run_variant(case, values, folder, stop=stop.is_set))
     conn.close()
 
@@ -300,8 +302,9 @@ class LocalEngine:
                 label, case, values, folder = pending.pop(0)
                 mine, theirs = self.ctx.Pipe(duplex=False)
                 where = None if folder is None else str(folder)
-                proc = self.ctx.Process(target=_member, args=(theirs, stop, case, values, where),
-                                        daemon=True)
+                share = max(1, (os.cpu_count() or 1) // self.workers) if self.workers > 1 else 0
+                proc = self.ctx.Process(target=_member, args=(theirs, stop, case, values, where,
+                                                              share), daemon=True)
                 proc.start()
                 theirs.close()
                 running[proc.sentinel] = (proc, mine, label, time.perf_counter(), None)

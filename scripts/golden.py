@@ -37,7 +37,7 @@ CASES: dict[str, dict[str, Any]] = {
 NOT_NUMERICS = ("wall_time_s", "loop_time_s", "particle_steps_per_s", "ns_per_pair",
                 "stage_time_s", "stage_us_per_step", "ns_per_pair_update", "version",
                 "git_revision", "compiler", "compiler_options", "resolved_case", "routines",
-                "routines_called")
+                "routines_called", "openmp_threads")
 """summary.json entries that are timings or provenance, not results."""
 
 

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
+import os
+
+# make test runs two processes (pytest-xdist) on a machine that may have two cores: one
+# OpenMP thread each, unless asked (a test of the threads starts its own processes)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 
 @pytest.fixture

@@ -19,7 +19,7 @@ def test_every_facade_routine_has_the_name_of_the_core_routine_it_calls() -> Non
     # one name from Python to the equation: no table maps facade names to core names
     facade = (explain.fortran_dir() / "sph_facade.f90").read_text()
     wrapped = set(re.findall(r"^\s*subroutine\s+(\w+)", facade, re.M)) - {"build_info",
-                                                                          "tables"}
+                                                                          "tables", "threads"}
     core = {r.name for r in explain.routines()}
     assert wrapped <= core, wrapped - core
     for name in wrapped:  # and each one calls it, renamed core_<name> on `use`

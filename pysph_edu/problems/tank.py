@@ -133,6 +133,10 @@ class FluidNumerics:
                                         lambda v: 0.0 < v <= 10.0, "0 < value <= 10")
     search: str = spec("grid", "", "neighbour search (Fig. 3), every step",
                        choices=tuple(SEARCH_METHODS))
+    skin: float = spec(0.3, "dx", "the pair list holds the pairs within the support radius "
+                       "plus this skin, and is searched again only when a particle has moved "
+                       "more than half of it (a Verlet list; 0: a search every step)",
+                       lambda v: 0.0 <= v <= 5.0, "0 to 5 (in particle spacings)")
     passes: str = spec("fused", "", "steps 2 and 4 to 10 in one pass over the pairs (fused) or "
                        "one loop per term (per_equation, as the equations read): the same "
                        "numbers", choices=("fused", "per_equation"))
@@ -713,7 +717,7 @@ class TankRun:
         limits = np.array([self.dt_limits[k] for k in range(4)], dtype=np.int32)
         out = core.fluid_time_steps(
             n_fluid=nf, leapfrog=int(st.leapfrog), continuity=int(num.density == "continuity"),
-            grid=int(num.search == "grid"), r_cut=self.cst.r_cut,
+            grid=int(num.search == "grid"), r_cut=self.cst.r_cut, skin=num.skin * tank.dx,
             n_searched=_searched(self.case, tank), n_sph=tank.n_sph_particles,
             fused=int(num.passes == "fused"), switches=switches, kernel_id=self.cst.kernel_id,
             h=self.cst.h, c0=self.cst.c0, rho0=self.case.physics.rho0, b=self.cst.b,

@@ -130,3 +130,43 @@ def test_each_form_names_its_own_routines(tmp_path: Path) -> None:
     assert loops <= names["per_equation"] and not fused_only & names["per_equation"]
     for form in names.values():
         assert {"fluid_rates", "momentum_balance", "tait_pressure", "add_gravity"} <= form
+
+
+_THREADS_SCRIPT = """
+import json, sys
+import numpy as np
+from pysph_edu import load_case
+from pysph_edu._fortran import threads
+from pysph_edu.problems.tank import TankRun, evaluate
+case = load_case("dam_break", {"dx": 0.146 / 16, "t_end": 0.1})
+run = TankRun(case)
+run.start()
+for _ in range(3):
+    run.advance(run.clock)
+t = run.tank
+dvdt, drho = np.zeros_like(t.x), np.zeros(t.n)
+evaluate(case, run.cst, t, dvdt, drho)
+np.savez(sys.argv[1], dvdt=dvdt, drho=drho, x=t.x, threads=threads())
+"""
+
+
+def test_the_rates_do_not_depend_on_the_number_of_threads(tmp_path: Path) -> None:
+    """The fused pass on 1 and on 2 OpenMP threads (per-thread accumulators added in a fixed
+    order): the same state after 30 steps, the same rates, to 1e-12 relative. A serial build
+    (no OpenMP) runs one thread in both and passes trivially; it says so."""
+    import os
+    import subprocess
+    import sys
+
+    got = {}
+    for n in (1, 2):
+        out = tmp_path / f"threads_{n}.npz"
+        env = {**os.environ, "OMP_NUM_THREADS": str(n)}
+        subprocess.run([sys.executable, "-c", _THREADS_SCRIPT, str(out)], check=True, env=env)
+        got[n] = dict(np.load(out))
+    if int(got[2]["threads"]) == 1:
+        pytest.skip("a serial build: one thread whatever OMP_NUM_THREADS says")
+    assert int(got[1]["threads"]) == 1 and int(got[2]["threads"]) == 2
+    for key in ("x", "dvdt", "drho"):
+        scale = np.abs(got[1][key]).max()
+        assert np.abs(got[2][key] - got[1][key]).max() <= 1e-12 * scale, key
