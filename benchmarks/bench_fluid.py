@@ -3,8 +3,9 @@
     python benchmarks/bench_fluid.py [--t-end 0.5] [--repeat 3]
 
 Runs the bundled dam break (Wendland quintic, type II walls, leap-frog, with
-its snapshots written to a temporary folder every 0.02 s) at dx = a/32
-(2,048 fluid particles) and a/64 (8,192), and prints the median over the
+its snapshots written to a temporary folder every 0.02 s) at dx = a/16 (512
+fluid particles), a/32 (2,048) and a/64 (8,192), on the OpenMP threads
+OMP_NUM_THREADS gives (see the first line), and prints the median over the
 repeats of the wall time, the steps, particle-steps per second and
 nanoseconds per pair interaction (one pair of the list, through every pair
 loop of a step). Then the time per step of each stage of the loop
@@ -21,7 +22,7 @@ from pathlib import Path
 
 import pysph_edu
 from pysph_edu import load_case
-from pysph_edu._fortran import build_info
+from pysph_edu._fortran import build_info, threads
 from pysph_edu.progress import STAGES
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -36,14 +37,15 @@ def main() -> None:
     if not (args.t_end > 0 and args.repeat >= 1):
         parser.error("--t-end must be positive and --repeat at least 1")
     info = build_info()
-    print(f"machine: {cpu_name()}, one core (serial)")
+    print(f"machine: {cpu_name()}, {threads()} OpenMP thread(s)")
     print(f"compiler: {info['compiler']}; options: {info['compiler_options']}")
     print(f"dam break to t = {args.t_end} s, snapshots every 0.02 s; median of "
           f"{args.repeat} runs (the finer one: of {max(1, args.repeat // 2)})")
     print(f"{'run':<16} {'particles':>9} {'walls':>6} {'steps':>6} {'wall (s)':>9} "
           f"{'loop (s)':>9} {'Mpart-steps/s':>13} {'pairs/step':>10} {'ns/pair':>8}")
     stages: dict[str, dict[str, float]] = {}
-    for label, per_column, repeat in (("dx = a/32", 32, args.repeat),
+    for label, per_column, repeat in (("dx = a/16", 16, args.repeat),
+                                      ("dx = a/32", 32, args.repeat),
                                       ("dx = a/64", 64, max(1, args.repeat // 2))):
         case = load_case("dam_break", {"dx": 0.146 / per_column, "t_end": args.t_end})
         runs = []
@@ -69,11 +71,13 @@ def main() -> None:
                  for lab in labels)
         print(f"{k:<20}" + "".join(cells))
     print(f"{'step':<20}" + "".join(f"{totals[lab]:>10.1f}        " for lab in labels))
-    print("search: grid search; kernels: W and F per pair; density: continuity (Eq. 9); "
-          "pressure: Tait (Eq. 8);\nboundaries: Adami walls and the backstop reflection; "
-          "forces: pressure gradient (Eq. 6), artificial viscosity, gravity;\ntime_step: CFL; "
-          "integration: leap-frog updates; accuracy: blow-up checks; output: snapshots, "
-          "histories, progress")
+    print("search: the grid search of the kept pair list (again when a particle has moved half "
+          "the skin);\nforces: sph_momentum::fluid_rates, steps 2 and 4 to 10 (kernels, "
+          "density, pressure, walls, forces) in one pass;\nintegration: the rest of "
+          "sph_integration::fluid_time_steps (CFL step, leap-frog); accuracy: blow-up checks; "
+          "output: snapshots, histories, progress\n"
+          "ns/pair: the loop's time over steps x pairs: the same at every size if a step "
+          "costs O(N)")
 
 
 if __name__ == "__main__":

@@ -2,8 +2,8 @@
 
     python benchmarks/bench_heat.py [--repeat 5]
 
-Runs the paper's case (50 per side) and the finest of the convergence study
-(90 per side) with output switched off, and prints the median over the
+Runs 30 per side, the paper's case (50 per side) and the finest of the
+convergence study (90 per side) with output switched off, and prints the median over the
 repeats of the time loop and of the whole run (set-up, search, loop and
 comparison), steps, particle-steps per second and nanoseconds per
 pair-update (one term of the sum of Eq. 13).
@@ -41,6 +41,7 @@ def main() -> None:
     print(f"{'case':<28} {'steps':>6} {'loop (s)':>9} {'run (s)':>8} {'Mpart-steps/s':>13} "
           f"{'ns/pair-update':>14}")
     for label, overrides, repeat in (
+        ("30 per side", {"particles_per_side": 30}, args.repeat),
         ("paper, 50 per side", {}, args.repeat),
         ("90 per side", {"particles_per_side": 90}, max(1, args.repeat // 2)),
         ("type II, 50 per side", {"boundary": "type2"}, args.repeat),

@@ -156,7 +156,8 @@ contains
         p(wl) = 0.0_dp
       end if
       if (.not. no_slip) v_visc(:, wl) = 0.0_dp
-      rho(wl) = tait_density(p(wl), rho0, b, gamma)  ! Eq. (8) inverted (sph_eos)
+      rho(wl) = rho0                                  ! P = 0: no power to take
+      if (p(wl) /= 0.0_dp) rho(wl) = tait_density(p(wl), rho0, b, gamma)  ! Eq. (8) inverted
       m(wl) = rho(wl) * volume
     end do
   end subroutine wall_state
