@@ -45,7 +45,7 @@ from ..integrators import IntegratorState
 from ..kernels import interpolate, kernel, kernel_name, support_factor
 from ..output import frames_from
 from ..progress import StageClock
-from ..search import SEARCH_METHODS, PairBuffer, pair_list
+from ..search import SEARCH_METHODS, pair_list
 from .base import Report
 
 # why a [routines] flag is not a switch of a tank (case.fixed_routines;
@@ -314,7 +314,6 @@ class Tank:
     n_fluid: int
     dx: float
     planes: tuple[NDArray, NDArray]  # normals (2, k), offsets (k): the walls as planes
-    pairs: PairBuffer | None = None  # the pair list and kernel values, reused every step
     v_visc: NDArray | None = None    # velocity the laminar viscous term sees (walls mirrored)
 
     @cached_property
@@ -490,23 +489,30 @@ def evaluate(case: Case, cst: Constants, tank: Tank, dvdt: NDArray, drhodt: NDAr
     the fluid densities. The time loop calls the same routines from Fortran
     (``sph_integration::fluid_time_steps``); this is the first evaluation, at t = 0.
     """
-    num, phys = case.numerics, case.physics
-    switches, body = cst.switches
+    num = case.numerics
     _, _, _, _, _, _, ran, n_pairs, _, status = core.fluid_evaluate(
-        grid=int(num.search == "grid"), r_cut=cst.r_cut, n_searched=_searched(case, tank),
-        n_sph=tank.n_sph_particles, n_fluid=tank.n_fluid, fused=int(num.passes == "fused"),
-        switches=switches, kernel_id=cst.kernel_id, h=cst.h, c0=cst.c0, rho0=phys.rho0,
-        b=cst.b, gamma=phys.gamma, g=cst.g, g_body=body, av_alpha=num.av_alpha,
-        av_beta=num.av_beta, nu=phys.viscosity, delta=num.diffusion_delta, volume=tank.dx**2,
-        w_self=cst.w_self, lj_d=cst.lj_d, lj_r0=cst.lj_r0, x=tank.x.T, v=tank.v.T, m=tank.m,
-        rho=tank.rho, p=tank.p, dvdt=dvdt.T, drhodt=drhodt, v_visc=tank.v_visc.T,
-        n_ran=len(_FUSED_TERMS))
+        **_rate_arguments(case, cst, tank), dvdt=dvdt.T, drhodt=drhodt, n_ran=len(_FUSED_TERMS))
     check("fluid_evaluate", status, "a position that is not finite, or a cloud spread over "
           "more than 5e7 cells of the support radius")
     for name in ("search_pairs", f"{num.search}_search", "fluid_rates"):
         note(name, "")
     _note_terms(case, ran)
     return int(n_pairs)
+
+
+def _rate_arguments(case: Case, cst: Constants, tank: Tank) -> dict[str, Any]:
+    """What fluid_evaluate and fluid_time_steps both take: the search, the switches, the
+    constants of the rates and the tank's arrays (Fortran's views of them)."""
+    num, phys = case.numerics, case.physics
+    switches, body = cst.switches
+    return dict(
+        grid=int(num.search == "grid"), r_cut=cst.r_cut, n_searched=_searched(case, tank),
+        n_sph=tank.n_sph_particles, n_fluid=tank.n_fluid, fused=int(num.passes == "fused"),
+        switches=switches, kernel_id=cst.kernel_id, h=cst.h, c0=cst.c0, rho0=phys.rho0,
+        b=cst.b, gamma=phys.gamma, g=cst.g, g_body=body, av_alpha=num.av_alpha,
+        av_beta=num.av_beta, nu=phys.viscosity, delta=num.diffusion_delta, volume=tank.dx**2,
+        w_self=cst.w_self, lj_d=cst.lj_d, lj_r0=cst.lj_r0, x=tank.x.T, v=tank.v.T, m=tank.m,
+        rho=tank.rho, p=tank.p, v_visc=tank.v_visc.T)
 
 
 def _searched(case: Case, tank: Tank) -> int:
@@ -707,28 +713,20 @@ class TankRun:
         ``sph_integration::fluid_time_steps``: each one 11 the time step, 2-10 (the search
         and the rates) and 11 the integrator, as the loop takes them one at a time."""
         num, r, tank, st = self.case.numerics, self.case.routines, self.tank, self.integrator
-        self.clock, nf = clock, tank.n_fluid
+        self.clock = clock
         n = self.record_every - self.step % self.record_every
         if self.check_every:
             n = min(n, self.check_every - self.step % self.check_every)
-        switches, body = self.cst.switches
         normals, offsets = tank.planes
         nu_cfl = self.case.physics.viscosity if r.morris_viscosity else 0.0
         limits = np.array([self.dt_limits[k] for k in range(4)], dtype=np.int32)
         out = core.fluid_time_steps(
-            n_fluid=nf, leapfrog=int(st.leapfrog), continuity=int(num.density == "continuity"),
-            grid=int(num.search == "grid"), r_cut=self.cst.r_cut, skin=num.skin * tank.dx,
-            n_searched=_searched(self.case, tank), n_sph=tank.n_sph_particles,
-            fused=int(num.passes == "fused"), switches=switches, kernel_id=self.cst.kernel_id,
-            h=self.cst.h, c0=self.cst.c0, rho0=self.case.physics.rho0, b=self.cst.b,
-            gamma=self.case.physics.gamma, g=self.cst.g, g_body=body, av_alpha=num.av_alpha,
-            av_beta=num.av_beta, nu=self.case.physics.viscosity, delta=num.diffusion_delta,
-            volume=tank.dx**2, w_self=self.cst.w_self, lj_d=self.cst.lj_d, lj_r0=self.cst.lj_r0,
+            **_rate_arguments(self.case, self.cst, tank), leapfrog=int(st.leapfrog),
+            continuity=int(num.density == "continuity"), skin=num.skin * tank.dx,
             courant=num.courant, nu_cfl=nu_cfl, fixed_dt=num.fixed_dt, dt_floor=num.dt_floor,
             check_on=int(bool(self.check_every)), t_end=num.t_end, t_output=self.next_output,
             normal=normals, offset=offsets, restitution=num.restitution,
-            reflecting=int(self.reflecting), x=tank.x.T, v=tank.v.T, m=tank.m, rho=tank.rho,
-            p=tank.p, dvdt=self.dvdt.T, drhodt=self.drhodt, v_visc=tank.v_visc.T,
+            reflecting=int(self.reflecting), dvdt=self.dvdt.T, drhodt=self.drhodt,
             v_half=st.columns(st.v_half), rho_half=st.rho_half, dt_prev=float(st.dt_prev[0]),
             started=int(st.started), x0=st.columns(st.x_step_start),
             v0=st.columns(st.v_step_start), rho0_step=st.rho_step_start, n_steps=n, t=self.t,

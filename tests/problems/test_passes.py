@@ -54,7 +54,6 @@ def _rates(run: TankRun, changes: dict, passes: str) -> dict[str, np.ndarray]:
     name = run.case.problem.name
     case = load_case(name, {**SMALL[name], **changes, "passes": passes})
     tank = copy.deepcopy(run.tank)
-    tank.pairs = None
     dvdt, drho = np.zeros_like(tank.x), np.zeros(tank.n)
     n_pairs = evaluate(case, constants(case, tank.dx), tank, dvdt, drho)
     return {"dvdt": dvdt[:tank.n_fluid], "drhodt": drho[:tank.n_fluid], "p": tank.p.copy(),
