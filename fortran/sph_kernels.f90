@@ -198,12 +198,10 @@ contains
   pure elemental subroutine wendland_shape(rr, f, df)
     real(dp), intent(in) :: rr
     real(dp), intent(out) :: f, df
-    f = 0.0_dp
-    df = 0.0_dp
-    if (rr < 2.0_dp) then
-      f = (1.0_dp - 0.5_dp * rr)**4 * (2.0_dp * rr + 1.0_dp)
-      df = -5.0_dp * rr * (1.0_dp - 0.5_dp * rr)**3
-    end if
+    real(dp) :: s
+    s = max(1.0_dp - 0.5_dp * rr, 0.0_dp)  ! 0 beyond the support: no branch to mispredict
+    f = s**4 * (2.0_dp * rr + 1.0_dp)
+    df = -5.0_dp * rr * s**3
   end subroutine wendland_shape
 
   !> The normalisation alpha_d = c_d / h^dim of kernel `id` (see `kernel`), 0 for an
@@ -287,8 +285,7 @@ contains
     real(dp), intent(in) :: alpha, inv_h, r, shape, slope
     real(dp), intent(out) :: w, f
     w = alpha * shape
-    f = 0.0_dp
-    if (r > 0.0_dp) f = alpha * inv_h * slope / r
+    f = alpha * inv_h * slope / max(r, tiny(r))  ! every kernel's slope is 0 at r = 0: F = 0
   end subroutine weight_and_factor
 
   !> `kernel_and_factor` for a block of pairs at once, from their squared distances:

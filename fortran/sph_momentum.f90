@@ -62,6 +62,9 @@ module sph_momentum
 
   !> Pairs whose kernels the fused pass computes together, before it adds their terms
   integer, parameter :: block_size = 64
+  !> The rows of the fused pass's particle table after X (1:3) and v (4:6): m, rho,
+  !> P/rho^2, m/rho, c^2
+  integer, parameter :: i_m = 7, i_rho = 8, i_pr2 = 9, i_vol = 10, i_c2 = 11
 
 contains
 
@@ -114,8 +117,14 @@ contains
     n_within = 0
     dvdt = 0.0_dp
     drhodt = 0.0_dp
-    allocate (acc_c(n), acc_d(n), acc_p(dim, n), acc_av(dim, n), acc_mv(dim, n), fresh(n), &
-              l_mat(dim, dim, n), c2(n), stat=status)
+    continuity = switch(sw_mass) .and. .not. switch(sw_summation)
+    surface = switch(sw_surface)
+    ! an accumulator for each term switched on (the others are empty: nothing reads them)
+    allocate (acc_c(merge(n, 0, continuity)), acc_d(merge(n, 0, continuity .and. switch(sw_diffusion))), &
+              acc_p(dim, merge(n, 0, surface)), acc_av(dim, merge(n, 0, surface .and. switch(sw_artificial))), &
+              acc_mv(dim, merge(n, 0, surface .and. switch(sw_morris))), &
+              fresh(merge(n, 0, switch(sw_mass) .and. switch(sw_summation))), &
+              l_mat(dim, dim, merge(n, 0, surface .and. switch(sw_cspm))), c2(n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
     acc_c = 0.0_dp
@@ -123,8 +132,6 @@ contains
     acc_p = 0.0_dp
     acc_av = 0.0_dp
     acc_mv = 0.0_dp
-    continuity = switch(sw_mass) .and. .not. switch(sw_summation)
-    surface = switch(sw_surface)
     ran(1) = 1
     ! 5 kernel definition, stored: for every loop of the per-equation form, and before
     !   the fused pass where summation density or CSPM needs the values first
@@ -279,12 +286,15 @@ contains
     real(dp), contiguous, intent(in) :: x(:, :)        !< positions
     integer, contiguous, intent(in) :: lj_i(:), lj_j(:) !< fluid-contour pairs
     real(dp), contiguous, intent(out) :: dvdt(:, :)    !< dv/dt
+    integer :: a
     dvdt = 0.0_dp
     if (.not. switch(sw_momentum)) return
-    if (switch(sw_surface)) then
-      dvdt = acc_p
-      if (switch(sw_artificial)) dvdt = dvdt + acc_av
-      if (switch(sw_morris)) dvdt = dvdt + acc_mv
+    if (switch(sw_surface)) then  ! the fluid's columns: the walls' rates are not used
+      do a = 1, n_fluid
+        dvdt(:, a) = acc_p(:, a)
+        if (switch(sw_artificial)) dvdt(:, a) = dvdt(:, a) + acc_av(:, a)
+        if (switch(sw_morris)) dvdt(:, a) = dvdt(:, a) + acc_mv(:, a)
+      end do
     end if
     if (switch(sw_gravity)) call add_gravity(g_body, dvdt(:, 1:n_fluid))
     if (size(lj_i) > 0) call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt)
@@ -339,14 +349,15 @@ contains
   end subroutine fused_wall_state
 
   !> Steps 6 and 7 in the fused form: one pass over the pairs, block by block. For each
-  !> block of pairs, (1) their separations, distances and v_ab . X_ab; (2) their kernels
-  !> (sph_kernels::block_kernels) and the factor of every term switched on, pair by pair,
-  !> each by its own function (continuity_pair, density_diffusion_pair, pressure_pair,
-  !> artificial_viscosity_pair, morris_pair); (3) each term added to its accumulator for
-  !> both particles, in the same operations as the term's own loop (sph_density,
-  !> sph_forces). In (1) and (2) no pair waits on another, so that the square roots and
-  !> divisions of many pairs are under way at once. Per-particle factors (P/rho^2,
-  !> volumes m/rho, c^2) are computed once, before the pass.
+  !> block of pairs, (1) their squared distances, v_ab . X_ab and g . X_ab, and the
+  !> densities and c^2 of both particles; (2) their kernels (sph_kernels::block_kernels)
+  !> and the factors with a division (density_diffusion_pair, artificial_viscosity_pair),
+  !> in loops where no pair waits on another, so that the square roots and divisions of
+  !> many pairs are under way at once (two to an SSE2 instruction); (3) pair by pair,
+  !> the other factors (continuity_pair, pressure_pair, morris_pair) and each term added
+  !> to its accumulator for both particles, in the same operations as the term's own loop
+  !> (sph_density, sph_forces). Per-particle factors (P/rho^2, volumes m/rho, c^2) are
+  !> computed once, before the pass, into one table with a column per particle.
   subroutine fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, &
                         av_beta, nu, delta, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, &
                         acc_c, acc_d, acc_p, acc_av, acc_mv, n_within, status)
@@ -361,13 +372,13 @@ contains
     real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)
     integer, intent(out) :: n_within                  !< pairs within the kernel's support
     integer, intent(out) :: status
-    real(dp), allocatable :: p_rho2(:), vol(:), grad_p(:, :)
+    real(dp), allocatable :: grad_p(:, :)
     real(dp), allocatable :: c_t(:, :), d_t(:, :)                  ! per thread (last index)
     real(dp), allocatable :: p_t(:, :, :), av_t(:, :, :), mv_t(:, :, :), g_t(:, :, :)
     real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
-    real(dp) :: alpha, inv_h, coeff, r2_support
-    integer :: dim, n, first, nt, t, k, a, i_m, i_rho, i_pr2, i_vol
-    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv, need_vx
+    real(dp) :: alpha, inv_h, coeff, r2_support, g3(3)
+    integer :: dim, n, first, nt, t, k, a
+    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv
     dim = size(x, 1)
     n = size(x, 2)
     do_c = switch(sw_mass) .and. .not. switch(sw_summation)
@@ -377,8 +388,7 @@ contains
     cspm = do_p .and. switch(sw_cspm)
     do_av = do_p .and. switch(sw_artificial)
     do_mv = do_p .and. switch(sw_morris)
-    need_vx = do_c .or. do_av
-    allocate (p_rho2(n), vol(n), grad_p(dim, n), stat=status)
+    allocate (grad_p(dim, merge(n, 0, cspm)), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
     alpha = kernel_alpha(kernel_id, dim, h)
@@ -386,23 +396,25 @@ contains
     r2_support = (support_factor(kernel_id) * h)**2
     n_within = 0
     coeff = 2.0_dp * delta * h * c0
-    p_rho2 = p / rho**2
-    vol = m / rho
-    ! what a pair reads of each particle, side by side (one cache line in 2D): X, v, m,
-    ! rho, P/rho^2, m/rho
-    i_m = 2 * dim + 1
-    i_rho = i_m + 1
-    i_pr2 = i_m + 2
-    i_vol = i_m + 3
-    allocate (q(i_vol, n), stat=status)
+    ! what a pair reads of each particle, side by side: X and v in three components (0
+    ! beyond dim, so that every loop over the components has three, known at compile time),
+    ! m, rho, P/rho^2, m/rho, c^2
+    g3 = 0.0_dp
+    g3(1:dim) = g
+    allocate (q(i_c2, n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
-    q(1:dim, :) = x
-    q(dim + 1:2 * dim, :) = v
-    q(i_m, :) = m
-    q(i_rho, :) = rho
-    q(i_pr2, :) = p_rho2
-    q(i_vol, :) = vol
+    do a = 1, n  ! one particle's column after another
+      q(1:3, a) = 0.0_dp
+      q(4:6, a) = 0.0_dp
+      q(1:dim, a) = x(:, a)
+      q(4:3 + dim, a) = v(:, a)
+      q(i_m, a) = m(a)
+      q(i_rho, a) = rho(a)
+      q(i_pr2, a) = p(a) / rho(a)**2
+      q(i_vol, a) = m(a) / rho(a)
+      q(i_c2, a) = c2(a)
+    end do
     grad_p = 0.0_dp
     nt = 1
     !$ nt = omp_get_max_threads()
@@ -453,118 +465,110 @@ contains
 
   contains
 
-    !> The pairs first .. first + block_size - 1 (or to the end), into the accumulators given.
+    !> The pairs first .. first + block_size - 1 (or to the end), into the accumulators given:
+    !> (1) what each pair's factors read (|X_ab|^2, v_ab . X_ab, g . X_ab, the densities and
+    !> c^2 of both particles); (2) the kernels and the factors with a division (diffusion,
+    !> artificial viscosity), pair after pair with no pair waiting on another, so that the
+    !> square roots and divisions of many pairs are under way at once; (3) pair by pair,
+    !> each term switched on added to both particles. A pair of a list kept with a skin
+    !> that is beyond the support would add zeros and is left out of (3).
     subroutine pass_block(first, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
       integer, intent(in) :: first
       real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :)
       real(dp), contiguous, intent(inout) :: acc_mv(:, :), grad_p(:, :)
       integer, intent(inout) :: n_within
-      real(dp) :: term, g_dot_x, drho_h
-      real(dp), dimension(block_size) :: r2b, wb, fb, vxb, tc, td, sp, pf, cm
-      real(dp) :: xb(3, block_size)
-      integer :: ib(block_size), jb(block_size)
-      integer :: a, bb, d, nb, kb, nk
-      xb = 0.0_dp
-      vxb = 0.0_dp
+      real(dp), dimension(block_size) :: r2b, wb, fb, vxb, gxb, ra, rb, c2a, c2b, td, pf
+      real(dp) :: xab(3), r2, vx, fk, term, sp, cm
+      integer :: inside(block_size)
+      integer :: a, bb, d, k, kb, kk, nb, nk
       nb = min(block_size, size(pair_i) - first + 1)
-      ! (1) the geometry of the block's pairs; those of a list kept with a skin that are
-      !     not within the support (they would add zeros) are dropped here
-      nk = 0
+      ! (1) the geometry of each pair, and what its factors read of both particles
       do kb = 1, nb
         a = pair_i(first + kb - 1)
         bb = pair_j(first + kb - 1)
-        ib(nk + 1) = a
-        jb(nk + 1) = bb
-        r2b(nk + 1) = 0.0_dp
-        do d = 1, dim
-          xb(d, nk + 1) = q(d, a) - q(d, bb)
-          r2b(nk + 1) = r2b(nk + 1) + xb(d, nk + 1)**2
+        r2 = 0.0_dp
+        vx = 0.0_dp   ! v_ab . X_ab
+        term = 0.0_dp ! g . X_ab
+        do d = 1, 3
+          xab(d) = q(d, a) - q(d, bb)
+          r2 = r2 + xab(d)**2
         end do
-        if (need_vx) then
-          vxb(nk + 1) = 0.0_dp  ! v_ab . X_ab
-          do d = 1, dim
-            vxb(nk + 1) = vxb(nk + 1) + (q(dim + d, a) - q(dim + d, bb)) * xb(d, nk + 1)
-          end do
-        end if
-        nk = nk + merge(1, 0, r2b(nk + 1) < r2_support)
+        do d = 1, 3
+          vx = vx + (q(3 + d, a) - q(3 + d, bb)) * xab(d)
+          term = term + g3(d) * xab(d)
+        end do
+        r2b(kb) = r2
+        vxb(kb) = vx
+        gxb(kb) = term
+        ra(kb) = q(i_rho, a)
+        rb(kb) = q(i_rho, bb)
+        c2a(kb) = q(i_c2, a)
+        c2b(kb) = q(i_c2, bb)
+      end do
+      ! (2) 5 the kernels, and the factors with a division
+      call block_kernels(kernel_id, alpha, inv_h, r2b(:nb), wb(:nb), fb(:nb))
+      if (do_d .and. hydro) then                         ! density diffusion, Eq. (9)
+        td(:nb) = density_diffusion_pair(coeff, ra(:nb), rb(:nb), &
+                  hydrostatic_density_difference(ra(:nb), rb(:nb), c2a(:nb), c2b(:nb), &
+                                                 gxb(:nb)), fb(:nb))
+      else if (do_d) then
+        td(:nb) = density_diffusion_pair(coeff, ra(:nb), rb(:nb), 0.0_dp, fb(:nb))
+      end if
+      if (do_av) pf(:nb) = artificial_viscosity_pair(vxb(:nb), r2b(:nb), ra(:nb), rb(:nb), c0, &
+                                                     av_alpha, av_beta, h) * fb(:nb)
+      ! the pairs within the support, without a branch (a list kept with a skin has about
+      ! a quarter beyond it, in no order a branch predictor could learn)
+      nk = 0
+      do kb = 1, nb
+        inside(nk + 1) = kb
+        nk = nk + merge(1, 0, r2b(kb) < r2_support)
       end do
       n_within = n_within + nk
-      ! (2) 5 the kernels, and the factor of each term, pair by pair
-      call block_kernels(kernel_id, alpha, inv_h, r2b(:nk), wb(:nk), fb(:nk))
-      if (do_c) tc(:nk) = continuity_pair(vxb(:nk), fb(:nk))                 ! Eq. (9)
-      if (do_d) then                                     ! its diffusion, fluid pairs only
-        do kb = 1, nk
-          a = ib(kb)
-          bb = jb(kb)
-          drho_h = 0.0_dp
-          if (hydro) then
-            g_dot_x = 0.0_dp
-            do d = 1, dim
-              g_dot_x = g_dot_x + g(d) * xb(d, kb)
-            end do
-            drho_h = hydrostatic_density_difference(q(i_rho, a), q(i_rho, bb), c2(a), c2(bb), g_dot_x)
-          end if
-          td(kb) = merge(density_diffusion_pair(coeff, q(i_rho, a), q(i_rho, bb), drho_h, fb(kb)), &
-                         0.0_dp, bb <= n_fluid)
+      ! (3) each term to both particles, pair by pair
+      do kk = 1, nk
+        kb = inside(kk)
+        r2 = r2b(kb)
+        k = first + kb - 1
+        a = pair_i(k)
+        bb = pair_j(k)
+        fk = fb(kb)
+        do d = 1, 3
+          xab(d) = q(d, a) - q(d, bb)
         end do
-      end if
-      if (do_p .and. .not. cspm) then                    ! Eq. (6)
-        do kb = 1, nk
-          sp(kb) = pressure_pair(q(i_pr2, ib(kb)), q(i_pr2, jb(kb)), &
-                                 fb(kb))
-        end do
-      else if (cspm) then                                ! its CSPM form
-        do kb = 1, nk
-          sp(kb) = (p(jb(kb)) - p(ib(kb))) * fb(kb)
-        end do
-      end if
-      if (do_av) then                                    ! artificial viscosity
-        do kb = 1, nk
-          pf(kb) = artificial_viscosity_pair(vxb(kb), r2b(kb), q(i_rho, ib(kb)), &
-                                             q(i_rho, jb(kb)), c0, av_alpha, av_beta, &
-                                             h) * fb(kb)
-        end do
-      end if
-      if (do_mv) then                                    ! laminar viscosity, Eq. (14)
-        do kb = 1, nk
-          cm(kb) = morris_pair(nu, h, q(i_rho, ib(kb)), q(i_rho, jb(kb)), &
-                               r2b(kb), fb(kb))
-        end do
-      end if
-      ! (3) each term to both particles of each pair
-      do kb = 1, nk
-        a = ib(kb)
-        bb = jb(kb)
-        if (do_c) then
-          acc_c(a) = acc_c(a) + q(i_m, bb) * tc(kb)
-          acc_c(bb) = acc_c(bb) + q(i_m, a) * tc(kb)
+        if (do_c) then                                   ! Eq. (9)
+          term = continuity_pair(vxb(kb), fk)
+          acc_c(a) = acc_c(a) + q(i_m, bb) * term
+          acc_c(bb) = acc_c(bb) + q(i_m, a) * term
         end if
-        if (do_d) then
+        if (do_d .and. bb <= n_fluid) then               ! its diffusion, fluid pairs only
           acc_d(a) = acc_d(a) + q(i_vol, bb) * td(kb)
           acc_d(bb) = acc_d(bb) - q(i_vol, a) * td(kb)
         end if
-        if (cspm) then
+        if (cspm) then                                   ! the CSPM form of Eq. (6)
+          sp = (p(bb) - p(a)) * fk
           do d = 1, dim
-            grad_p(d, a) = grad_p(d, a) + q(i_vol, bb) * sp(kb) * xb(d, kb)
-            grad_p(d, bb) = grad_p(d, bb) + q(i_vol, a) * sp(kb) * xb(d, kb)
+            grad_p(d, a) = grad_p(d, a) + q(i_vol, bb) * sp * xab(d)
+            grad_p(d, bb) = grad_p(d, bb) + q(i_vol, a) * sp * xab(d)
           end do
-        else if (do_p) then
+        else if (do_p) then                              ! Eq. (6)
+          sp = pressure_pair(q(i_pr2, a), q(i_pr2, bb), fk)
           do d = 1, dim
-            term = sp(kb) * xb(d, kb)
+            term = sp * xab(d)
             acc_p(d, a) = acc_p(d, a) - q(i_m, bb) * term
             acc_p(d, bb) = acc_p(d, bb) + q(i_m, a) * term
           end do
         end if
-        if (do_av) then
+        if (do_av) then                                  ! artificial viscosity
           do d = 1, dim
-            term = pf(kb) * xb(d, kb)
+            term = pf(kb) * xab(d)
             acc_av(d, a) = acc_av(d, a) - q(i_m, bb) * term
             acc_av(d, bb) = acc_av(d, bb) + q(i_m, a) * term
           end do
         end if
-        if (do_mv) then
-          acc_mv(:, a) = acc_mv(:, a) + q(i_m, bb) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
-          acc_mv(:, bb) = acc_mv(:, bb) - q(i_m, a) * cm(kb) * (v_visc(:, a) - v_visc(:, bb))
+        if (do_mv) then                                  ! laminar viscosity, Eq. (14)
+          cm = morris_pair(nu, h, ra(kb), rb(kb), r2, fk)
+          acc_mv(:, a) = acc_mv(:, a) + q(i_m, bb) * cm * (v_visc(:, a) - v_visc(:, bb))
+          acc_mv(:, bb) = acc_mv(:, bb) - q(i_m, a) * cm * (v_visc(:, a) - v_visc(:, bb))
         end if
       end do
     end subroutine pass_block

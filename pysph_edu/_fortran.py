@@ -18,6 +18,34 @@ from typing import Any
 # on a shared machine a spinning thread takes a core from someone else between two calls.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
+
+def _keep_freed_memory() -> None:
+    """Ask glibc's allocator to keep the memory the Fortran routines free, for their next call.
+
+    Each step allocates work arrays of a few hundred kB (the per-thread accumulators of the
+    fused pass, the search's cells). By default glibc gives blocks that large back to the
+    system when they are freed (``mmap``/``munmap``, trimming the heap), so that the next
+    step takes page faults on fresh memory, and the threads queue on the kernel's lock for
+    them: measured, a second thread then made the fused pass slower, not faster. With
+    fixed thresholds (64 MiB, 128 MiB) the blocks stay in the process between calls.
+    Elsewhere than glibc (macOS, musl) nothing is changed."""
+    if os.environ.get("PYSPH_EDU_MALLOC") == "system":
+        return
+    try:
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    m_trim_threshold, m_mmap_threshold = -1, -3  # glibc's <malloc.h>
+    mallopt(m_mmap_threshold, 64 << 20)
+    mallopt(m_trim_threshold, 128 << 20)
+
+
+_keep_freed_memory()
+
 from . import _core  # noqa: E402  (after the environment the OpenMP runtime reads)
 
 
