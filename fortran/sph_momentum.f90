@@ -19,6 +19,7 @@
 !> pass; with those switched on, the fused form stores them first too.
 module sph_momentum
   !$ use omp_lib, only: omp_get_max_threads, omp_get_thread_num
+  use, intrinsic :: iso_fortran_env, only: int64
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
   use sph_kernels, only: kernel_and_factor, kernel_alpha, pair_kernels, block_kernels, &
@@ -109,7 +110,7 @@ contains
     real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
     real(dp), allocatable :: fresh(:), l_mat(:, :, :), c2(:)
     logical :: continuity, surface
-    integer :: n, dim
+    integer :: n, dim, a
 
     n = size(x, 2)
     dim = size(x, 1)
@@ -154,7 +155,11 @@ contains
     end if
     ! 4 pressure, Eq. (8)
     if (switch(sw_pressure)) then
-      p(1:n_fluid) = tait_pressure(rho(1:n_fluid), rho0, b, gamma)
+      !$omp parallel do schedule(static) if (n_fluid > 1000)
+      do a = 1, n_fluid
+        p(a) = tait_pressure(rho(a), rho0, b, gamma)
+      end do
+      !$omp end parallel do
       ran(4) = 1
     end if
     ! 2 boundary conditions: the type II walls' state from the fluid (after 4)
@@ -173,8 +178,13 @@ contains
     end if
     ! c^2 of Eq. (8) of the fluid (the density diffusion's), once for both loop forms
     c2 = 0.0_dp
-    if (continuity .and. switch(sw_diffusion)) &
-      c2(1:n_fluid) = sound_speed_squared(rho(1:n_fluid), rho0, b, gamma)
+    if (continuity .and. switch(sw_diffusion)) then
+      !$omp parallel do schedule(static) if (n_fluid > 1000)
+      do a = 1, n_fluid
+        c2(a) = sound_speed_squared(rho(a), rho0, b, gamma)
+      end do
+      !$omp end parallel do
+    end if
     ! 7 the CSPM matrices, before the pressure term that they correct
     if (surface .and. switch(sw_cspm)) then
       call cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status)
@@ -301,9 +311,11 @@ contains
   end subroutine momentum_balance
 
   !> Step 2 in the fused form: the same sums as sph_boundaries::adami_wall_state, over
-  !> the fluid-wall pairs, with each pair's kernel computed where it is used.
-  pure subroutine fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, no_slip, volume, &
-                                   x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+  !> the fluid-wall pairs, with each pair's kernel computed where it is used. On several
+  !> threads each takes a contiguous run of the pairs into its own sums, added in the
+  !> order of the threads (as in fused_pass).
+  subroutine fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, no_slip, volume, &
+                              x, v, rho, p, m, pair_i, pair_j, v_visc, status)
     integer, intent(in) :: kernel_id, n_fluid
     real(dp), intent(in) :: h, rho0, b, gamma, volume
     real(dp), contiguous, intent(in) :: g(:)
@@ -313,39 +325,86 @@ contains
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(out) :: v_visc(:, :)
     integer, intent(out) :: status
-    real(dp), allocatable :: sum_w(:), sum_p(:)
-    real(dp) :: alpha, inv_h, r2, wk, fk, g_dot_x, r2_support
-    integer :: k, d, fl, wl, n
+    real(dp), allocatable :: sum_w(:), sum_p(:), w_t(:, :), p_t(:, :), v_t(:, :, :)
+    real(dp) :: alpha, inv_h, r2_support
+    integer :: n, dim, nt, t, k, wl, first, last
     n = size(x, 2)
-    allocate (sum_w(n), sum_p(n), stat=status)
+    dim = size(x, 1)
+    nt = 1
+    !$ nt = omp_get_max_threads()
+    if (size(pair_i) < 4 * block_size) nt = 1
+    allocate (sum_w(n), sum_p(n), w_t(n_fluid + 1:n, nt - 1), p_t(n_fluid + 1:n, nt - 1), &
+              v_t(dim, n_fluid + 1:n, nt - 1), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
-    alpha = kernel_alpha(kernel_id, size(x, 1), h)
+    alpha = kernel_alpha(kernel_id, dim, h)
     inv_h = 1.0_dp / h
     r2_support = (support_factor(kernel_id) * h)**2
     sum_w = 0.0_dp
     sum_p = 0.0_dp
     v_visc(:, 1:n_fluid) = v(:, 1:n_fluid)
     v_visc(:, n_fluid + 1:n) = 0.0_dp
-    do k = 1, size(pair_i)
-      fl = pair_i(k)  ! pair_i < pair_j: the fluid particle of a fluid-wall pair
-      wl = pair_j(k)
-      if (fl > n_fluid .or. wl <= n_fluid) cycle
-      r2 = 0.0_dp
-      do d = 1, size(x, 1)
-        r2 = r2 + (x(d, fl) - x(d, wl))**2
+    if (nt == 1) then
+      call add_pairs(1, size(pair_i), sum_w, sum_p, v_visc)
+    else
+      !$omp parallel default(shared) private(t, first, last, wl) num_threads(nt)
+      t = 0
+      !$ t = omp_get_thread_num()
+      first = 1 + int(int(size(pair_i), int64) * t / nt)
+      last = int(int(size(pair_i), int64) * (t + 1) / nt)
+      if (t == 0) then
+        call add_pairs(first, last, sum_w, sum_p, v_visc)
+      else
+        w_t(:, t) = 0.0_dp
+        p_t(:, t) = 0.0_dp
+        v_t(:, :, t) = 0.0_dp
+        call add_pairs(first, last, w_t(:, t), p_t(:, t), v_t(:, :, t), n_fluid)
+      end if
+      !$omp barrier
+      !$omp do schedule(static)
+      do wl = n_fluid + 1, n
+        do k = 1, nt - 1
+          sum_w(wl) = sum_w(wl) + w_t(wl, k)
+          sum_p(wl) = sum_p(wl) + p_t(wl, k)
+          v_visc(:, wl) = v_visc(:, wl) + v_t(:, wl, k)
+        end do
       end do
-      if (.not. r2 < r2_support) cycle  ! beyond the support (a list kept with a skin): W = 0
-      call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
-      g_dot_x = 0.0_dp  ! g . X_wf
-      do d = 1, size(x, 1)
-        g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
-        v_visc(d, wl) = v_visc(d, wl) - v(d, fl) * wk
-      end do
-      sum_w(wl) = sum_w(wl) + wk
-      sum_p(wl) = sum_p(wl) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * wk
-    end do
+      !$omp end do
+      !$omp end parallel
+    end if
     call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, v_visc)
+
+  contains
+
+    !> The pairs first .. last into the sums given, whose columns begin at particle
+    !> `offset` + 1 (0: every particle's; n_fluid: the walls' only).
+    subroutine add_pairs(first, last, s_w, s_p, s_v, offset)
+      integer, intent(in) :: first, last
+      real(dp), intent(inout) :: s_w(:), s_p(:), s_v(:, :)
+      integer, intent(in), optional :: offset
+      real(dp) :: r2, wk, fk, g_dot_x
+      integer :: k, d, fl, wl, o
+      o = 0
+      if (present(offset)) o = offset
+      do k = first, last
+        fl = pair_i(k)  ! pair_i < pair_j: the fluid particle of a fluid-wall pair
+        wl = pair_j(k)
+        if (fl > n_fluid .or. wl <= n_fluid) cycle
+        r2 = 0.0_dp
+        do d = 1, dim
+          r2 = r2 + (x(d, fl) - x(d, wl))**2
+        end do
+        if (.not. r2 < r2_support) cycle  ! beyond the support (a list kept with a skin): W = 0
+        call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
+        g_dot_x = 0.0_dp  ! g . X_wf
+        do d = 1, dim
+          g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
+          s_v(d, wl - o) = s_v(d, wl - o) - v(d, fl) * wk
+        end do
+        s_w(wl - o) = s_w(wl - o) + wk
+        s_p(wl - o) = s_p(wl - o) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * wk
+      end do
+    end subroutine add_pairs
   end subroutine fused_wall_state
 
   !> Steps 6 and 7 in the fused form: one pass over the pairs, block by block. For each
@@ -404,6 +463,7 @@ contains
     allocate (q(i_c2, n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
+    !$omp parallel do schedule(static) if (n > 1000)
     do a = 1, n  ! one particle's column after another
       q(1:3, a) = 0.0_dp
       q(4:6, a) = 0.0_dp
@@ -415,6 +475,7 @@ contains
       q(i_vol, a) = m(a) / rho(a)
       q(i_c2, a) = c2(a)
     end do
+    !$omp end parallel do
     grad_p = 0.0_dp
     nt = 1
     !$ nt = omp_get_max_threads()
