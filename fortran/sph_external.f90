@@ -4,7 +4,7 @@ module sph_external
   use sph_kinds, only: dp
   implicit none
   private
-  public :: add_gravity, lennard_jones, lennard_jones_pair
+  public :: add_gravity, lennard_jones, lennard_jones_pair, lennard_jones_candidates
 
 contains
 
@@ -45,6 +45,27 @@ contains
       dvdt(:, a) = dvdt(:, a) + lennard_jones_pair(d, r0, r2) * xab
     end do
   end subroutine lennard_jones
+
+  !> The fluid-contour pairs of a list kept with a skin that the Lennard-Jones force can
+  !> reach before the next search: those closer than r0 + skin now (a particle moves less
+  !> than skin/2 between two searches, so a pair farther apart cannot come within r0).
+  !> They are moved, in their order, to the front of pair_i/pair_j(1:n_kept); the others
+  !> would add exact zeros (lennard_jones_pair is 0 beyond r0).
+  pure subroutine lennard_jones_candidates(x, r_reach, pair_i, pair_j, n_kept)
+    real(dp), intent(in) :: x(:, :)                !< positions (dim, n)
+    real(dp), intent(in) :: r_reach                !< r0 + skin
+    integer, intent(inout) :: pair_i(:), pair_j(:) !< the fluid-contour pairs
+    integer, intent(out) :: n_kept                 !< how many are kept, at the front
+    integer :: k
+    n_kept = 0
+    do k = 1, size(pair_i)
+      if (sum((x(:, pair_i(k)) - x(:, pair_j(k)))**2) < r_reach**2) then
+        n_kept = n_kept + 1
+        pair_i(n_kept) = pair_i(k)
+        pair_j(n_kept) = pair_j(k)
+      end if
+    end do
+  end subroutine lennard_jones_candidates
 
   !> The Lennard-Jones repulsion of a type I virtual particle, one pair (Monaghan 1994):
   !> $$\mathbf{f}_{ab} = s_{ab} X_{ab},\qquad s_{ab} = \frac{D}{r_{ab}^2}

@@ -8,6 +8,7 @@ module sph_integration
   use sph_accuracy, only: largest_change
   use sph_status, only: status_ok
   use sph_search, only: pair_store, search_pairs
+  use sph_external, only: lennard_jones_candidates
   use sph_boundaries, only: reflect_planes, plane_depth
   use sph_momentum, only: fluid_rates, n_switches, n_terms
   implicit none
@@ -328,7 +329,7 @@ contains
     type(planes_t) :: walls
     real(dp), allocatable :: x_listed(:, :)             ! the fluid's positions at the search
     logical :: listed
-    integer :: k, limit, nf, ran_now(n_terms)
+    integer :: k, limit, nf, n_lj, ran_now(n_terms)
     integer(int64) :: tick0, tick1, rate
     real(dp) :: dt
     nf = n_fluid
@@ -399,14 +400,19 @@ contains
         if (status /= status_ok) return
         x_listed = x(:, :nf)
         listed = .true.
+        top = size(store%pair_i)  ! the search may have grown the list
+        ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
+        call lennard_jones_candidates(x, lj_r0 + skin, store%pair_i(top - store%n_far + 1:), &
+                                      store%pair_j(top - store%n_far + 1:), n_lj)
       end if
       call system_clock(e1)
-      top = size(store%pair_i)
+      top = size(store%pair_i)  ! allocated by the first search above
       call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
                        av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, &
                        rho, p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
-                       store%pair_i(top - store%n_far + 1:), &
-                       store%pair_j(top - store%n_far + 1:), store%w(:store%n_near), &
+                       store%pair_i(top - store%n_far + 1:top - store%n_far + n_lj), &
+                       store%pair_j(top - store%n_far + 1:top - store%n_far + n_lj), &
+                       store%w(:store%n_near), &
                        store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, within, status)
       call system_clock(e2)
       seconds(1) = seconds(1) + real(e1 - e0, dp) / real(rate, dp)
