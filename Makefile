@@ -62,7 +62,8 @@ bench: setup
 	$(BIN)/python benchmarks/bench_memory.py
 
 bench-peer: setup
-	$(BIN)/python benchmarks/bench_peer.py --venv .venv-pysph
+	$(BIN)/python benchmarks/bench_peer.py --venv .venv-pysph --json $(OUT)/bench/peer.json
+	$(BIN)/python benchmarks/bench_floor.py --peer-json $(OUT)/bench/peer.json
 	$(BIN)/python -m pytest -q -s tests/cli/test_export_pysph.py
 
 lint: setup

@@ -166,6 +166,8 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2,
                         help="the second comparison's threads (skipped with 1 or on one core)")
+    parser.add_argument("--json", default=None,
+                        help="also write the medians here (benchmarks/bench_floor.py reads them)")
     args = parser.parse_args()
     if args.repeat < 1 or not args.tf > 0 or args.threads < 1:
         parser.error("--repeat and --threads must be at least 1 and --tf positive")
@@ -187,6 +189,14 @@ def main() -> int:
         print(f"PySPH: {n} threads {peer_one / peer_many:.2f}x as fast as one")
     print("goals (issue): case file <= 0.25 of PySPH, matched <= 0.2, one thread each; "
           "2 threads at least 1.6x one")
+    if args.json:
+        plain = {str(k): {"peer": r["peer"], "ours": {name: {key: o[key] for key in
+                                                             ("wall", "stepping")} |
+                                                      {"steps": o["summary"]["steps"]}
+                                                      for name, o in r["ours"].items()}}
+                 for k, r in results.items()}
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(plain, indent=1))
     return 0
 
 

@@ -1,0 +1,178 @@
+"""How fast the dam break's step could be: the pair sums in one loop written for this case alone.
+
+    python benchmarks/bench_floor.py [--peer-json out/bench/peer.json | --pysph-stepping S]
+
+For bench-peer's two settings of the dam break at PySPH's geometry (dx = 1/33 m, one thread):
+runs ours to t = 0.9 s with output off (its steps and the time of each stage per step), takes
+its state at t = 0.3 s with the pair list the loop keeps there (the support radius plus the
+skin), and times, on that same state,
+
+* ``floor``: ``benchmarks/floor_pass.f90``, compiled here with the build's ``-march``: the
+  same pair terms in one loop with no switches, no kernel choice and two components (the
+  fastest this project has written them), and
+* ``ours``: ``sph_momentum::fluid_rates`` as the loop calls it (the wall state, the fused pass,
+  the momentum balance; best of ``--repeat`` calls).
+
+It prints both beside the rest of our step (search, integration, checks, output). With
+PySPH's one-thread "stepping alone" seconds (``--peer-json``, which ``make bench-peer`` writes,
+or ``--pysph-stepping``) it prints the time per step that the performance issue's goals leave
+(0.25 of PySPH with the case file's settings, 0.2 matched; PySPH's stepping alone, without its
+start-up, which is the lenient reading) and what is left of it for the wall state, the search
+and the rest once the pass costs the floor.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import pysph_edu
+from pysph_edu import load_case
+from pysph_edu._fortran import build_info, core
+from pysph_edu.problems.tank import _FUSED_TERMS, TankRun, _rate_arguments
+from pysph_edu.search import pair_list
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_peer import GEOMETRY, SETTINGS  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+GOALS = {"case file": 0.25, "matched": 0.2}
+"""The performance issue's ratios to PySPH, one thread each."""
+
+
+def overrides(settings: list[str]) -> dict[str, object]:
+    """bench-peer's --set list as load_case overrides."""
+    out: dict[str, object] = {}
+    for kv in [*GEOMETRY, *settings]:
+        key, value = kv.split("=", 1)
+        out[key] = {"true": True, "false": False}.get(value, value)
+        if isinstance(out[key], str):
+            try:
+                out[key] = float(value) if key != "kernel" else value
+            except ValueError:
+                pass
+    return out
+
+
+def state_at(case: pysph_edu.Case, t: float, folder: Path) -> tuple[TankRun, int]:
+    """Our run up to t, its state and the loop's pair list written for floor_pass."""
+    run = TankRun(case)
+    run.start()
+    while run.t < t:
+        run.advance(run.clock)
+    tank, cst = run.tank, run.cst
+    searched = tank.n if case.routines.boundary_conditions else tank.n_fluid
+    found_i, found_j = pair_list(tank.x[:searched], cst.r_cut + case.numerics.skin * tank.dx,
+                                 case.numerics.search, n_active=tank.n_fluid)
+    pair_i, pair_j, n_near, status = core.split_pairs(n_first=tank.n_sph_particles,
+                                                      pair_i=found_i, pair_j=found_j)
+    if status != 0:
+        raise SystemExit(f"the pair split failed (status {status})")
+    pair_i, pair_j = np.ascontiguousarray(pair_i), np.ascontiguousarray(pair_j)
+    n_far = pair_i.size - n_near
+    np.ascontiguousarray(tank.x).tofile(folder / "x")   # (n, 2) in C order: Fortran's x(2, n)
+    np.ascontiguousarray(tank.v).tofile(folder / "v")
+    for name in ("m", "rho", "p"):
+        np.ascontiguousarray(getattr(tank, name)).tofile(folder / name)
+    pair_i[:n_near].tofile(folder / "pair_i")
+    pair_j[:n_near].tofile(folder / "pair_j")
+    np.array([tank.n, tank.n_fluid, n_near], dtype=np.int32).tofile(folder / "sizes")
+    print(f"  {n_near} SPH pairs, {n_far} contour pairs at t = {run.t:.3f} s",
+          file=sys.stderr)
+    num, phys = case.numerics, case.physics
+    np.array([cst.h, cst.c0, phys.rho0, cst.b, phys.gamma, num.av_alpha, num.diffusion_delta,
+              cst.g[1]]).tofile(folder / "par")
+    run.pairs_for_rates = (pair_i, pair_j, n_near, n_far)  # type: ignore[attr-defined]
+    return run, n_near
+
+
+def time_ours(case: pysph_edu.Case, run: TankRun, repeat: int) -> float:
+    """The best time of fluid_rates on the run's state and pair list, in microseconds."""
+    tank, cst = run.tank, run.cst
+    pair_i, pair_j, n_near, n_far = run.pairs_for_rates  # type: ignore[attr-defined]
+    args = _rate_arguments(case, cst, tank)
+    for key in ("grid", "r_cut", "n_searched", "n_sph"):
+        args.pop(key)
+    w = np.zeros(pair_i.size)
+    f = np.zeros(pair_i.size)
+    dvdt = np.zeros_like(tank.x)
+    drhodt = np.zeros(tank.n)
+    lj_i = np.ascontiguousarray(pair_i[n_near:])
+    lj_j = np.ascontiguousarray(pair_j[n_near:])
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        core.fluid_rates(**args, n_pairs=n_near, pair_i=pair_i, pair_j=pair_j, n_lj=n_far,
+                         lj_i=lj_i, lj_j=lj_j, w=w, f=f, dvdt=dvdt.T, drhodt=drhodt,
+                         n_ran=len(_FUSED_TERMS))
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--pysph-stepping", type=float, default=None,
+                        help="PySPH's stepping seconds to t = 0.9 s on one thread (bench-peer)")
+    parser.add_argument("--peer-json", default=None,
+                        help="bench_peer.py --json's file: PySPH's one-thread stepping from it")
+    parser.add_argument("--repeat", type=int, default=200)
+    args = parser.parse_args()
+    if args.peer_json and Path(args.peer_json).exists():
+        args.pysph_stepping = json.loads(Path(args.peer_json).read_text())["1"]["peer"]["stepping"]
+    if os.environ.get("OMP_NUM_THREADS") != "1":
+        os.environ["OMP_NUM_THREADS"] = "1"
+        os.execv(sys.executable, [sys.executable, *sys.argv])
+    gfortran = shutil.which("gfortran")
+    if gfortran is None:
+        raise SystemExit("gfortran is needed to compile benchmarks/floor_pass.f90")
+    march = next((o.split("=", 1)[1] for o in build_info()["compiler_options"].split()
+                  if o.startswith("-march=")), "x86-64-v2")
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "floor_pass"
+        subprocess.run([gfortran, "-O3", f"-march={march}", "-funroll-loops", "-fno-math-errno",
+                        "-J", tmp, str(HERE / "floor_pass.f90"), "-o", str(exe)], check=True)
+        print(f"one thread; the floor compiled with -O3 -march={march}; state at t = 0.3 s")
+        print(f"{'settings':<10} {'steps':>6} {'pairs':>7} {'floor (us)':>11} {'ours (us)':>10} "
+              f"{'ours/floor':>10} {'rest of our step (us)':>22}")
+        rows = []
+        for name, settings in SETTINGS.items():
+            case = load_case("dam_break", {**overrides(settings), "t_end": 0.9,
+                                           "output": False})
+            with tempfile.TemporaryDirectory() as out:
+                summary = pysph_edu.run(case, out_dir=out).summary
+            stages = summary["stage_us_per_step"]
+            rest = sum(v for k, v in stages.items() if k != "forces")
+            folder = Path(tmp) / name.replace(" ", "_")
+            folder.mkdir()
+            run, n_pairs = state_at(load_case("dam_break", overrides(settings)), 0.3, folder)
+            diffusion = "1" if case.routines.density_diffusion else "0"
+            floor = float(subprocess.run([str(exe), str(folder), diffusion, str(args.repeat)],
+                                         capture_output=True, text=True,
+                                         check=True).stdout.split()[0])
+            ours = time_ours(case, run, args.repeat)
+            rows.append((name, summary["steps"], floor, ours, rest, stages))
+            print(f"{name:<10} {summary['steps']:>6} {n_pairs:>7} {floor:>11.0f} {ours:>10.0f} "
+                  f"{ours / floor:>10.2f} {rest:>22.0f}")
+    print("rest of our step: search, integration, checks and output per step (summary.json's "
+          "stage_us_per_step without forces)")
+    if args.pysph_stepping:
+        print(f"\nPySPH's stepping to 0.9 s: {args.pysph_stepping:.2f} s (bench-peer, one thread)")
+        for name, steps, floor, _ours, rest, _stages in rows:
+            budget = GOALS[name] * args.pysph_stepping / steps * 1e6
+            left = budget - floor
+            print(f"{name}: the goal ({GOALS[name]} of PySPH) leaves {budget:.0f} us per step; "
+                  f"with the pass at the floor {left:.0f} us remain for the wall state, the "
+                  f"search and the rest, which take {rest:.0f} us besides the wall state today")
+
+
+if __name__ == "__main__":
+    main()
