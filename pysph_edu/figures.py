@@ -62,13 +62,20 @@ def fig2_influence_domain(out: Path) -> Path:
     ax.set_xlim(x[a, 0] - 3 * r_cut, x[a, 0] + 3 * r_cut)
     ax.set_ylim(x[a, 1] - 3 * r_cut, x[a, 1] + 3 * r_cut)
     ax.set_aspect("equal")
-    ax.set_title(f"(a) {nb.size} neighbours within kh = {r_cut * 1e3:.1f} mm")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    # on the lattice the four particles at exactly kh are in or out of the search by
+    # round-off, and weigh nothing there (W(kh) = 0): count them apart, so that the count
+    # is the lattice's, as `explain lattice` gives it
+    inside = int(np.count_nonzero(r < r_cut * (1.0 - 1.0e-9)))
+    edge = f"\n(+{nb.size - inside} at r = kh by round-off, W = 0)" if nb.size > inside else ""
+    ax.set_title(f"(a) {inside} neighbours within kh = {r_cut * 1e3:.1f} mm{edge}")
     rr = np.linspace(0, r_cut, 200)
     ww, _ = kernel(case.numerics.kernel, rr, h)
     bx.plot(rr * 1e3, ww, "k-", label=f"W(r, h), {case.numerics.kernel}")
     bx.plot(r * 1e3, w, "o", label="the neighbours of a")
     bx.set_xlabel("r (mm)")
-    bx.set_ylabel("W")
+    bx.set_ylabel("W (1/m²)")
     bx.set_title("(b) the weight W of each neighbour")
     bx.legend()
     np.savetxt(out / "fig2_neighbours.csv", np.column_stack([nb, r, w]), delimiter=",",
@@ -105,6 +112,8 @@ def fig3_search(out: Path) -> Path:
         panel.plot(*x[a], "r*", ms=12)
         panel.add_patch(Circle(tuple(x[a]), r_cut, fill=False, color="r"))
         panel.set_aspect("equal")
+        panel.set_xlabel("x (in units of the square's side)")
+        panel.set_ylabel("y")
     for k in range(x.shape[0]):
         ax.plot([x[a, 0], x[k, 0]], [x[a, 1], x[k, 1]], color="0.85", lw=0.3, zorder=0)
     ax.set_title(f"(a) direct: every pair tested, {direct_checks:,} distances")
@@ -143,14 +152,19 @@ def fig4_kernels(out: Path) -> Path:
         header += [f"W_{name}", f"dWdr_{name}"]
     ax.set_title("(a) W(r, h = 1), 2D normalisation")
     bx.set_title("(b) dW/dr")
+    ax.set_ylabel("W h² (2D)")
+    bx.set_ylabel("(dW/dr) h³")
     for panel in (ax, bx):
         panel.set_xlabel("r / h")
         panel.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, title="support: Lucy h; Wendland, cubic,\nnew quartic 2h; quintic 3h",
+              title_fontsize=7)
     np.savetxt(out / "fig4_kernels.csv", np.column_stack(columns), delimiter=",",
                header=",".join(header), comments="")
     _caption("fig4_kernels.png", "Fig. 4: the five kernels of the paper and their derivatives "
-             "(the paper shows two); each integrates to 1 over its support.")
+             "(the paper shows two); each integrates to 1 over its support, which is h for "
+             "Lucy's quartic, 2h for the cubic spline, the new quartic and Wendland's, 3h for "
+             "the quintic spline.")
     return save_figure(fig, out / "fig4_kernels.png")
 
 
@@ -189,6 +203,8 @@ def fig5_collision(out: Path) -> Path:
     ax.set_xlim(-0.6, 0.8)
     ax.set_ylim(-0.6, 0.8)
     ax.set_aspect("equal")
+    ax.set_xlabel("x (any unit of length)")
+    ax.set_ylabel("y")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"Fig. 5: two collisions in one step ({bounces} reflections)")
     np.savetxt(out / "fig5_path.csv", np.array([c0, c1, cf, vel[0]]), delimiter=",",
@@ -222,6 +238,8 @@ def fig7_supports(out: Path) -> Path:
         ax.axvline(0, color="k")
         ax.axhline(0, color="k")
         ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
         ax.locator_params(nbins=4)  # tick labels that do not run into each other
         ax.set_title(f"({'a' if label == 'complete' else 'b'}) {label}: "
                      f"sum of V_b W_ab = {sums[label]:.3f}")

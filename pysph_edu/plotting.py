@@ -270,7 +270,8 @@ def plot_dam_break_comparison(result: Any, path: str | Path | None) -> Any:
     if "front_best_shift_T" in s:  # the experiments' gate took time to lift: one shift of T
         shift = s["front_best_shift_T"]
         ax_z.plot(big_t + shift, hist["front"] / a, "--", color="tab:blue", alpha=0.7,
-                  label=f"pysph-edu, T + {shift:.3f} (mean {100 * s['front_error_mean_after_shift']:.1f} %)")  # noqa: E501
+                  label=f"pysph-edu at T - {shift:.3f} (mean "
+                  f"{100 * s['front_error_mean_after_shift']:.1f} %)")
     mm = load_points("martin_moyce_front")
     ko = load_points("koshizuka_oka_front")
     ax_z.plot(mm[:, 0], mm[:, 1], "ko", label="Martin & Moyce (1952)")

@@ -91,3 +91,53 @@ def test_index_headings_are_sentences_and_there_is_an_html_page(tmp_path: Path) 
     text = page.read_text()
     assert "<img src='a.png'" in text and "&lt;find&gt;" in text and "<table>" in text
     assert "{'" not in text  # no Python dict reprs
+
+
+def _unlabelled(fig) -> list[str]:
+    """The axes of a figure that show numbers along an axis without saying what they are."""
+    fig.canvas.draw()  # the tick labels get their text when drawn
+    missing = []
+    for k, ax in enumerate(fig.axes):
+        if not ax.axison or ax.get_label() == "<colorbar>":
+            continue  # a diagram drawn without axes, or a colour bar (labelled by its own call)
+        if not (ax.lines or ax.collections or ax.images or ax.patches or ax.containers):
+            continue
+        for name, axis, label in (("x", ax.xaxis, ax.get_xlabel()),
+                                  ("y", ax.yaxis, ax.get_ylabel())):
+            shown = axis.get_visible() and any(
+                t.label1.get_visible() and t.label1.get_text() != ""
+                for t in axis.get_major_ticks())
+            if shown and not label.strip():
+                missing.append(f"{k}:{ax.get_title()[:40]!r} has no {name} label")
+    return missing
+
+
+def test_every_figure_of_the_demo_says_what_its_axes_are(captured, tmp_path: Path) -> None:
+    """Each figure `make demo` draws, at test sizes: an axis that shows numbers has a label;
+    fig. 2 counts the neighbours that `explain lattice` counts; the dam break's legend says
+    the time shift as the console does."""
+    for make in (figures.fig2_influence_domain, figures.fig3_search, figures.fig4_kernels,
+                 figures.fig5_collision, figures.fig7_supports):
+        make(tmp_path)
+    title = captured[0].axes[0].get_title()
+    case = pysph_edu.load_case("dam_break")
+    reach = case.numerics.support_radius  # kh in dx: the lattice's neighbours inside it
+    lattice = sum(1 for i in range(-9, 10) for j in range(-9, 10)
+                  if 0 < i * i + j * j < reach**2)
+    assert title.startswith(f"(a) {lattice} neighbours"), title
+    results = {}
+    for name, overrides in (("heat_plate", {"particles_per_side": 20}),
+                            ("still_tank", {"dx": 0.05, "t_end": 0.2}),
+                            ("still_tank_eos", {"dx": 0.05, "t_end": 0.2}),
+                            ("dam_break", {"dx": 0.146 / 8, "t_end": 0.5})):
+        results[name] = pysph_edu.run(pysph_edu.load_case(name, overrides))
+        figures.draw_figures(results[name], tmp_path / name)
+    assert len(captured) >= 12, len(captured)
+    problems = [f"figure {k}: {m}" for k, fig in enumerate(captured) for m in _unlabelled(fig)]
+    assert not problems, "\n".join(problems)
+    shift = results["dam_break"].summary["front_best_shift_T"]
+    said = f"T - {shift:.3f}"
+    labels = [line.get_label() for fig in captured for ax in fig.axes for line in ax.get_lines()]
+    assert any(said in label for label in labels), labels
+    report = results["dam_break"].case.problem.report(results["dam_break"].summary)
+    assert any(said in line for line in report.lines), report.lines
