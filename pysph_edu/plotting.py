@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 
 from ._fortran import KIND_REAL, KIND_VIRTUAL_II
 from .kernels import KERNEL_TITLES
-from .reference import load_points, ritter_front
+from .reference import load_points, ritter_front, stop_rule_floor
 
 
 def subplots(nrows: int = 1, ncols: int = 1, **kw: Any) -> tuple[Figure, Any]:
@@ -104,11 +104,11 @@ def plot_error_map(result: Any, path: str | Path | None) -> Any:
     n = result.case.geometry.particles_per_side
     length = result.case.geometry.plate_length
     err = result.error.reshape(n, n)
-    lim = float(np.abs(err).max()) or 1.0
+    norm, floor = _error_norm(result.case, float(np.abs(err).max()))
     fig, ax = subplots(figsize=(6.4, 5.4))
-    im = ax.imshow(err, origin="lower", extent=(0, length, 0, length), cmap="RdBu_r",
-                   vmin=-lim, vmax=lim)
-    fig.colorbar(im, ax=ax, label="T_SPH − T_series (°C)")
+    im = ax.imshow(err, origin="lower", extent=(0, length, 0, length), cmap="RdBu_r", norm=norm)
+    fig.colorbar(im, ax=ax, ticks=_error_ticks(norm), label=f"T_SPH − T_series (°C); "
+                 f"linear within ±{floor:.2g}, logarithmic beyond")
     s = result.summary
     mx, my = s["max_abs_error_at"]
     ax.plot(mx, my, "k+", ms=12, mew=2)
@@ -119,6 +119,27 @@ def plot_error_map(result: Any, path: str | Path | None) -> Any:
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
     return save_figure(fig, path)
+
+
+def _error_norm(case: Any, largest: float) -> tuple[Any, float]:
+    """A colour scale for an error map of the plate that shows the interior's small errors
+    beside the corners' large ones: symmetric and logarithmic beyond the stop rule's floor
+    (reference.stop_rule_floor: errors below it say nothing of the SPH), linear within."""
+    from matplotlib.colors import SymLogNorm
+
+    num = case.numerics
+    floor = stop_rule_floor(num.steady_tolerance, num.dt, case.geometry.plate_length,
+                            case.physics.diffusivity)
+    lim = max(largest, 10.0 * floor)
+    return SymLogNorm(linthresh=floor, linscale=0.5, vmin=-lim, vmax=lim, base=10), floor
+
+
+def _error_ticks(norm: Any) -> list[float]:
+    """0 and the decades from just above the floor to the largest error, both signs."""
+    first = int(np.ceil(np.log10(norm.linthresh * 1.01)))
+    last = int(np.floor(np.log10(norm.vmax)))
+    decades = [10.0**k for k in range(first, last + 1)]
+    return [-d for d in reversed(decades)] + [0.0] + decades
 
 
 def plot_convergence(rows: Sequence[dict[str, Any]], path: str | Path | None) -> Any:
@@ -355,14 +376,19 @@ def _compare_done(fig: Figure, results: Sequence[tuple[str, Any]],
 def plot_compare_plate(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
     """Two runs of a plate side by side, each with its error against the series."""
     fig, axes = _compare_axes(results)
-    n = results[0][1].case.geometry.particles_per_side
-    lim = max(float(np.abs(r.error).max()) for _, r in results) or 1.0
+    case = results[0][1].case
+    n, length = case.geometry.particles_per_side, case.geometry.plate_length
+    norm, floor = _error_norm(case, max(float(np.abs(r.error).max()) for _, r in results))
     for ax, (label, r) in zip(axes, results, strict=False):
-        im = ax.imshow(r.error.reshape(n, n), origin="lower", extent=(0, 1, 0, 1),
-                       cmap="RdBu_r", vmin=-lim, vmax=lim)
+        im = ax.imshow(r.error.reshape(n, n), origin="lower", extent=(0, length, 0, length),
+                       cmap="RdBu_r", norm=norm)
         ax.set_title(f"{label}\nmax {r.summary['max_abs_error']:.3f}, mean "
                      f"{r.summary['mean_abs_error']:.4f} degC", fontsize=9)
-    fig.colorbar(im, ax=axes[len(results) - 1], label="T_SPH − T_series (°C)")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        # a colour bar beside each map (the same scale), so that the maps keep one size
+        fig.colorbar(im, ax=ax, ticks=_error_ticks(norm), shrink=0.85,
+                     label=f"T_SPH − T_series (°C); linear within ±{floor:.2g}")
     bars = [(label, r.summary["mean_abs_error"]) for label, r in results]
     axes[-1].bar([b[0] for b in bars], [b[1] for b in bars], color=["tab:blue", "tab:orange"])
     axes[-1].set_ylabel("mean |T_SPH − T_series| (°C)")

@@ -106,6 +106,16 @@ def plate_series_sides(x: ArrayLike, y: ArrayLike, t_top: float, t_bottom: float
     return total
 
 
+def stop_rule_floor(tolerance: float, dt: float, length: float = 1.0,
+                    diffusivity: float = 1.0) -> float:
+    """The amplitude of the slowest mode that the rule max|T^(m+1) - T^m| <= tolerance
+    leaves behind when it stops (see :func:`slowest_mode_stop_time`): its change per step,
+    dt A (2 pi^2 alpha/L^2), is then the tolerance, so A = tolerance L^2 / (2 pi^2 alpha dt),
+    0.0051 degC with the paper's numbers. An error against the steady series below it
+    measures the stop rule, not the SPH: the noise floor of the plate's error maps."""
+    return float(tolerance * length**2 / (2.0 * np.pi**2 * diffusivity * dt))
+
+
 def slowest_mode_stop_time(tolerance: float, dt: float, t_hot: float = 100.0,
                            length: float = 1.0, diffusivity: float = 1.0) -> float:
     """When the rule max|T^(m+1) - T^m| <= tolerance would stop the exact solution.

@@ -141,3 +141,28 @@ def test_every_figure_of_the_demo_says_what_its_axes_are(captured, tmp_path: Pat
     assert any(said in label for label in labels), labels
     report = results["dam_break"].case.problem.report(results["dam_break"].summary)
     assert any(said in line for line in report.lines), report.lines
+
+
+def test_the_plate_error_maps_show_the_interior_beside_the_corners(captured,
+                                                                   tmp_path: Path) -> None:
+    """A logarithmic colour scale beyond the stop rule's floor (linear within it), so that
+    the interior's errors show beside the corners'; compare's maps are the same size."""
+    from matplotlib.colors import SymLogNorm
+
+    from pysph_edu.reference import stop_rule_floor
+
+    runs = [pysph_edu.run(pysph_edu.load_case("heat_plate", {"particles_per_side": 20,
+                                                             "cspm": cspm}))
+            for cspm in (False, True)]
+    plotting.plot_error_map(runs[0], tmp_path / "e.png")
+    plotting.plot_compare_plate([("paper", runs[0]), ("cspm", runs[1])], tmp_path / "c.png")
+    num = runs[0].case.numerics
+    floor = stop_rule_floor(num.steady_tolerance, num.dt)
+    assert abs(floor - 1e-6 / (2 * 3.141592653589793**2 * 1e-5)) < 1e-12  # 0.0051 degC
+    single = captured[0].axes[0].images[0].norm
+    assert isinstance(single, SymLogNorm) and single.linthresh == floor
+    assert single.vmax == -single.vmin >= float(abs(runs[0].error).max())
+    maps = [ax for ax in captured[1].axes if ax.images]
+    assert len(maps) == 2
+    widths = [ax.get_position().width for ax in maps]
+    assert abs(widths[0] - widths[1]) < 1e-9, widths
