@@ -68,7 +68,8 @@ def plot_fig9(result: Any, path: str | Path | None) -> Any:
     length = result.case.geometry.plate_length
     ax_a.set_title(f"(a) t = 0, {n} × {n} particles, {result.case.numerics.boundary} virtual")
     ax_a.set_aspect("equal")
-    ax_a.legend(loc="center", fontsize=8)
+    # below the plate, clear of its particles and of the wall temperatures around it
+    ax_a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8)
     phys = result.case.physics
     style = {"ha": "center", "va": "center", "fontsize": 10, "weight": "bold",
              "bbox": {"facecolor": "white", "alpha": 0.8, "edgecolor": "none"}}
@@ -212,7 +213,8 @@ def plot_fig12(result: Any, path: str | Path | None) -> Any:
                  label=f"t = {s['t_end']:.2f} s")
     _tank_axes(ax_a, case)
     ax_a.set_title(f"(a) positions: largest displacement {s['max_displacement_dx']:.3g} dx")
-    ax_a.legend(loc="upper right", fontsize=8)
+    # below the tank: the particles that move most are in its upper corners
+    ax_a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, fontsize=8)
     p = result.pressure
     sc = ax_b.scatter(tank.x[:nf, 0], tank.x[:nf, 1], s=size * 2, c=p, cmap="viridis")
     fig.colorbar(sc, ax=ax_b, label="P (Pa)")
@@ -326,7 +328,7 @@ def _label(ax: Any, x: tuple[str, float], y: tuple[str, tuple[float, float]],
     ax.set_ylabel(y[0])
     ax.set_ylim(*y[1])
     ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8)  # off the data
     ax.grid(True, alpha=0.3)
 
 

@@ -112,6 +112,32 @@ def _unlabelled(fig) -> list[str]:
     return missing
 
 
+def _legends_on_data(fig) -> list[str]:
+    """The legends drawn over a data point of their own axes (lines' vertices and scatter
+    points, in display coordinates): where a legend hides what the figure shows."""
+    import numpy as np
+
+    fig.canvas.draw()
+    found = []
+    for k, ax in enumerate(fig.axes):
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent()
+        points = [line.get_transform().transform(line.get_xydata()) for line in ax.get_lines()
+                  if line.get_visible() and len(line.get_xydata())]
+        points += [c.get_offset_transform().transform(c.get_offsets())
+                   for c in ax.collections if len(c.get_offsets())]
+        if not points:
+            continue
+        xy = np.vstack(points)
+        inside = int(np.count_nonzero((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
+                                      & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)))
+        if inside:
+            found.append(f"{k}:{ax.get_title()[:40]!r}: its legend covers {inside} points")
+    return found
+
+
 def test_every_figure_of_the_demo_says_what_its_axes_are(captured, tmp_path: Path) -> None:
     """Each figure `make demo` draws, at test sizes: an axis that shows numbers has a label;
     fig. 2 counts the neighbours that `explain lattice` counts; the dam break's legend says
@@ -135,6 +161,8 @@ def test_every_figure_of_the_demo_says_what_its_axes_are(captured, tmp_path: Pat
     assert len(captured) >= 12, len(captured)
     problems = [f"figure {k}: {m}" for k, fig in enumerate(captured) for m in _unlabelled(fig)]
     assert not problems, "\n".join(problems)
+    covered = [f"figure {k}: {m}" for k, fig in enumerate(captured) for m in _legends_on_data(fig)]
+    assert not covered, "\n".join(covered)
     shift = results["dam_break"].summary["front_best_shift_T"]
     said = f"T - {shift:.3f}"
     labels = [line.get_label() for fig in captured for ax in fig.axes for line in ax.get_lines()]
