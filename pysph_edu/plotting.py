@@ -159,11 +159,21 @@ def plot_convergence(rows: Sequence[dict[str, Any]], path: str | Path | None) ->
         ax_mean.loglog(ref, first * (ref / ref[0]) ** -1, "k:", label="slope −1")
     ax_mean.set_title("mean |T_SPH − T_series|")
     ax_max.set_title("largest |T_SPH − T_series|")
-    for ax in (ax_mean, ax_max):
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+
+    plain = FuncFormatter(lambda v, _: f"{v:.2g}")  # 0.9, 7.5: not 9 x 10^-1
+    for ax, what in ((ax_mean, "mean"), (ax_max, "largest")):
         ax.set_xlabel("particles per side")
-        ax.set_ylabel("°C")
+        ax.set_ylabel(f"{what} |T_SPH − T_series| (°C)")
+        ax.xaxis.set_minor_locator(NullLocator())
         ax.set_xticks(all_n)
         ax.set_xticklabels([str(v) for v in all_n])
+        # a range of less than a decade: a labelled tick at each 1, 2, ... 9 x 10^k in it
+        ax.yaxis.set_major_locator(LogLocator(base=10, subs=tuple(range(1, 10)), numticks=30))
+        ax.yaxis.set_minor_locator(LogLocator(base=10, subs=tuple(np.arange(1, 10, 0.5)),
+                                              numticks=60))
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
         ax.grid(True, which="both", alpha=0.3)
     ax_mean.legend(fontsize=8)
     return save_figure(fig, path)

@@ -194,3 +194,21 @@ def test_the_plate_error_maps_show_the_interior_beside_the_corners(captured,
     assert len(maps) == 2
     widths = [ax.get_position().width for ax in maps]
     assert abs(widths[0] - widths[1]) < 1e-9, widths
+
+
+def test_the_convergence_plot_labels_its_ticks_plainly(captured, tmp_path: Path) -> None:
+    """Errors within a decade: at least three y tick labels per panel, written 0.9, not
+    9 x 10^-1."""
+    rows = [{"kernel": k, "particles_per_side": n, "mean_abs_error": m * 50 / n,
+             "max_abs_error": 7.5 * (50 / n) ** 0.02}
+            for k, m in (("cubic_spline", 0.87), ("quintic_spline", 0.81))
+            for n in (50, 60, 70, 80, 90)]
+    plotting.plot_convergence(rows, tmp_path / "c.png")
+    fig = captured[0]
+    fig.canvas.draw()
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+        inside = [t for t, v in zip(ax.get_yticklabels(), ax.get_yticks(), strict=True)
+                  if t.get_text() and ax.get_ylim()[0] <= v <= ax.get_ylim()[1]]
+        assert len(inside) >= 3, labels
+        assert not any("times" in t or "^" in t for t in labels), labels
