@@ -73,12 +73,17 @@ def plot_fig9(result: Any, path: str | Path | None) -> Any:
     phys = result.case.physics
     style = {"ha": "center", "va": "center", "fontsize": 10, "weight": "bold",
              "bbox": {"facecolor": "white", "alpha": 0.8, "edgecolor": "none"}}
-    ax_a.text(0.5 * length, 1.06 * length, f"{phys.t_top:g} °C", **style)
-    ax_a.text(0.5 * length, -0.06 * length, f"{phys.t_bottom:g} °C", **style)
-    ax_a.text(-0.08 * length, 0.5 * length, f"{phys.t_left:g} °C", rotation=90, **style)
-    ax_a.text(1.08 * length, 0.5 * length, f"{phys.t_right:g} °C", rotation=90, **style)
-    ax_a.set_xlim(-0.13 * length, 1.13 * length)
-    ax_a.set_ylim(-0.11 * length, 1.11 * length)
+    # each side's temperature just beyond its outermost virtual particles (type II layers
+    # reach farther out than the type I line), clear of them
+    lo = float(min(x[:, 0].min(), x[:, 1].min(), 0.0))
+    hi = float(max(x[:, 0].max(), x[:, 1].max(), length))
+    gap = 0.06 * length
+    ax_a.text(0.5 * length, hi + gap, f"{phys.t_top:g} °C", **style)
+    ax_a.text(0.5 * length, lo - gap, f"{phys.t_bottom:g} °C", **style)
+    ax_a.text(lo - gap, 0.5 * length, f"{phys.t_left:g} °C", rotation=90, **style)
+    ax_a.text(hi + gap, 0.5 * length, f"{phys.t_right:g} °C", rotation=90, **style)
+    ax_a.set_xlim(lo - 2.2 * gap, hi + 2.2 * gap)
+    ax_a.set_ylim(lo - 1.9 * gap, hi + 1.9 * gap)
     t_real = result.temperature[: plate.n_real]
     field = t_real.reshape(n, n)
     im = ax_b.imshow(field, origin="lower", extent=(0, length, 0, length), cmap="inferno",

@@ -212,3 +212,27 @@ def test_the_convergence_plot_labels_its_ticks_plainly(captured, tmp_path: Path)
                   if t.get_text() and ax.get_ylim()[0] <= v <= ax.get_ylim()[1]]
         assert len(inside) >= 3, labels
         assert not any("times" in t or "^" in t for t in labels), labels
+
+
+def test_fig9_writes_the_wall_temperatures_clear_of_the_particles(captured,
+                                                                  tmp_path: Path) -> None:
+    """Type II layers reach farther out than the type I line: the side temperatures sit
+    beyond them, over no particle."""
+    import numpy as np
+
+    for boundary in ("type1", "type2"):
+        plate = pysph_edu.run(pysph_edu.load_case("heat_plate", {"particles_per_side": 20,
+                                                                 "boundary": boundary}))
+        plotting.plot_fig9(plate, tmp_path / f"f9_{boundary}.png")
+        fig = captured[-1]
+        fig.canvas.draw()
+        ax = fig.axes[0]
+        xy = np.vstack([c.get_offset_transform().transform(c.get_offsets())
+                        for c in ax.collections])
+        texts = [t for t in ax.texts if t.get_text().endswith("°C")]
+        assert len(texts) == 4
+        for text in texts:
+            box = text.get_window_extent()
+            over = np.count_nonzero((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
+                                    & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
+            assert over == 0, (boundary, text.get_text(), over)
