@@ -325,6 +325,12 @@ def plot_dam_break_comparison(result: Any, path: str | Path | None) -> Any:
     mh = load_points("martin_moyce_height")
     ax_h.plot(tau, hist["height"] / case.geometry.column_height, "-", label="pysph-edu")
     ax_h.plot(mh[:, 0], mh[:, 1], "ko", label="Martin & Moyce (1952), Table 6")
+    back = _surge_back(tau, hist["height"])
+    if back is not None:  # not a glitch: the wave thrown back by the far wall arrives
+        ax_h.annotate("the surge reflected by the far wall\nruns up the back wall",
+                      (tau[back], hist["height"][back] / case.geometry.column_height),
+                      xytext=(-150, 70), textcoords="offset points", fontsize=8,
+                      arrowprops={"arrowstyle": "->", "color": "0.3"})
     title = "residual column height"
     if "height_error_max" in s:
         title += (f": mean error {100 * s['height_error_mean']:.1f} %, largest "
@@ -332,6 +338,17 @@ def plot_dam_break_comparison(result: Any, path: str | Path | None) -> Any:
     _label(ax_h, ("τ = t sqrt(g/a)", min(8.0, float(tau[-1]) + 0.2)),
            ("H = height / 2a", (0, 1.05)), title)
     return save_figure(fig, path)
+
+
+def _surge_back(tau: Any, height: Any) -> int | None:
+    """The first record, after the column has drained (tau > 3), at which the height at the
+    back wall rises to half as much again as its lowest value so far: the surge that the
+    far wall threw back has arrived (None if it has not within the run)."""
+    height = np.asarray(height, dtype=float)
+    for i in np.flatnonzero(np.asarray(tau) > 3.0):
+        if height[i] > 1.5 * float(np.min(height[: i + 1])):
+            return int(i)
+    return None
 
 
 def _label(ax: Any, x: tuple[str, float], y: tuple[str, tuple[float, float]],

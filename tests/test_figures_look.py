@@ -236,3 +236,23 @@ def test_fig9_writes_the_wall_temperatures_clear_of_the_particles(captured,
             over = np.count_nonzero((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
                                     & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
             assert over == 0, (boundary, text.get_text(), over)
+
+
+def test_the_height_plot_names_the_returning_surge(captured, tmp_path: Path) -> None:
+    """The back wall's height rises again late in the run: the figure says why (the surge
+    thrown back by the far wall), and says nothing before it comes."""
+    import numpy as np
+
+    tau = np.linspace(0, 8, 81)
+    height = np.maximum(0.292 * (1 - tau / 4), 0.02)
+    assert plotting._surge_back(tau, height) is None      # drains, never rises
+    height[75:] = 0.05                                     # 2.5 times its lowest: it is back
+    assert plotting._surge_back(tau, height) == 75
+    case = pysph_edu.load_case("dam_break", {"dx": 0.146 / 8, "t_end": 1.0, "output": False})
+    result = pysph_edu.run(case)
+    plotting.plot_dam_break_comparison(result, tmp_path / "f.png")
+    notes = [t.get_text() for ax in captured[0].axes for t in ax.texts]
+    back = plotting._surge_back(result.history["t"] * np.sqrt(9.81 / 0.146),
+                                result.history["height"])
+    assert back is not None  # at a/8 too the surge is back at the wall before t = 1 s
+    assert any("reflected" in n for n in notes), notes
