@@ -14,7 +14,10 @@ from pathlib import Path
 
 from pysph_edu.sweep import load_sweep, run_sweep
 
-TIMING = {"wall_time_s", "loop_time_s", "ns_per_pair_update", "folder"}
+TIMING = {"wall_time_s", "loop_time_s", "ns_per_pair_update", "folder",
+          # how and from what a run was executed, not figures of it: a sweep's workers take
+          # one OpenMP thread each, a serial sweep's run all of them
+          "openmp_threads", "git_revision"}
 
 
 def main() -> int:
