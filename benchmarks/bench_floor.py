@@ -1,6 +1,6 @@
 """How fast the dam break's step could be: the pair sums in one loop written for this case alone.
 
-    python benchmarks/bench_floor.py [--peer-json out/bench/peer.json | --pysph-stepping S]
+    python benchmarks/bench_floor.py [--peer-json out/bench/peer.json] [--repeat 200]
 
 For bench-peer's two settings of the dam break at PySPH's geometry (dx = 1/33 m, one thread):
 runs ours to t = 0.9 s with output off (its steps and the time of each stage per step), takes
@@ -14,11 +14,15 @@ skin), and times, on that same state,
   the momentum balance; best of ``--repeat`` calls).
 
 It prints both beside the rest of our step (search, integration, checks, output). With
-PySPH's one-thread "stepping alone" seconds (``--peer-json``, which ``make bench-peer`` writes,
-or ``--pysph-stepping``) it prints the time per step that the performance issue's goals leave
-(0.25 of PySPH with the case file's settings, 0.2 matched; PySPH's stepping alone, without its
-start-up, which is the lenient reading) and what is left of it for the wall state, the search
-and the rest once the pass costs the floor.
+``--peer-json`` (the file ``make bench-peer`` writes) it takes bench-peer's one-thread ratio of
+our stepping time to PySPH's, both from that one run, and prints the ratio we would reach if
+the pass cost the floor and the wall state nothing (the rest of the step as it is),
+
+    ratio x (floor + rest) / (ours + rest),
+
+beside the performance issue's goal (0.25 of PySPH with the case file's settings, 0.2
+matched). Only ratios taken in one run enter it: this machine's speed drifts by more than
+1.5x from hour to hour.
 """
 
 from __future__ import annotations
@@ -120,14 +124,13 @@ def time_ours(case: pysph_edu.Case, run: TankRun, repeat: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--pysph-stepping", type=float, default=None,
-                        help="PySPH's stepping seconds to t = 0.9 s on one thread (bench-peer)")
     parser.add_argument("--peer-json", default=None,
-                        help="bench_peer.py --json's file: PySPH's one-thread stepping from it")
+                        help="bench_peer.py --json's file: the one-thread ratios from it")
     parser.add_argument("--repeat", type=int, default=200)
     args = parser.parse_args()
+    peer = None
     if args.peer_json and Path(args.peer_json).exists():
-        args.pysph_stepping = json.loads(Path(args.peer_json).read_text())["1"]["peer"]["stepping"]
+        peer = json.loads(Path(args.peer_json).read_text())["1"]
     if os.environ.get("OMP_NUM_THREADS") != "1":
         os.environ["OMP_NUM_THREADS"] = "1"
         os.execv(sys.executable, [sys.executable, *sys.argv])
@@ -164,15 +167,17 @@ def main() -> None:
                   f"{ours / floor:>10.2f} {rest:>22.0f}")
     print("rest of our step: search, integration, checks and output per step (summary.json's "
           "stage_us_per_step without forces)")
-    if args.pysph_stepping:
-        print(f"\nPySPH's stepping to 0.9 s: {args.pysph_stepping:.2f} s (bench-peer, one thread)")
-        for name, steps, floor, _ours, rest, _stages in rows:
-            budget = GOALS[name] * args.pysph_stepping / steps * 1e6
-            left = budget - floor
-            print(f"{name}: the goal ({GOALS[name]} of PySPH) leaves {budget:.0f} us per step; "
-                  f"with the pass at the floor {left:.0f} us remain for the wall state, the "
-                  f"search and the rest, which take {rest:.0f} us besides the wall state today")
-
+    if peer is None:
+        print("(no --peer-json: run make bench-peer for the ratios to PySPH)")
+        return
+    print("\nbench-peer's one-thread ratios to PySPH (stepping alone, one run), and the ratio "
+          "with the pass at the floor and the wall state free:")
+    for name, _steps, floor, ours, rest, _stages in rows:
+        now = peer["ours"][name]["stepping"] / peer["peer"]["stepping"]
+        at_floor = now * (floor + rest) / (ours + rest)
+        verdict = "below the goal" if at_floor <= GOALS[name] else "above the goal"
+        print(f"  {name}: {now:.2f} now, {at_floor:.2f} at the floor ({verdict} "
+              f"{GOALS[name]})")
 
 if __name__ == "__main__":
     main()
