@@ -373,14 +373,8 @@ def animate(result: Any, path: str | Path, fps: int = 12) -> Path | None:
     files = sorted((Path(result.out_dir) / "snapshots").glob("step_*.npz"))
     if not files:
         return None  # no npz snapshots (output.format = "vtk", or output off)
+    fig, sc, title = animation_figure(result, files)
     case, nf = result.case, result.tank.n_fluid
-    fig, ax = subplots(figsize=(6, 4.6))
-    first = np.load(files[0])
-    sc = ax.scatter(first["x"][:nf, 0], first["x"][:nf, 1], s=1.0, c=np.zeros(nf), cmap="viridis",
-                    vmin=0, vmax=np.sqrt(2 * case.physics.gravity * case.geometry.column_height))
-    fig.colorbar(sc, ax=ax, label="|v| (m/s)")
-    _tank_axes(ax, case)
-    title = ax.set_title("")
 
     def draw(i: int) -> Any:
         snap = np.load(files[i])
@@ -391,8 +385,41 @@ def animate(result: Any, path: str | Path, fps: int = 12) -> Path | None:
 
     anim = FuncAnimation(fig, draw, frames=len(files), blit=False)
     path = Path(path)
-    anim.save(path, writer=PillowWriter(fps=fps), dpi=80)
+    anim.save(path, writer=PillowWriter(fps=fps), dpi=ANIMATION_DPI)
     return path
+
+
+ANIMATION_DPI = 110
+"""Dots per inch of the GIFs: a frame about 800 pixels wide."""
+
+
+def animation_figure(result: Any, files: Sequence[Path]) -> tuple[Figure, Any, Any]:
+    """The first frame of :func:`animate`: the tank cropped to where the water goes in any
+    snapshot (its walls and bed drawn over the particles), each particle drawn about dx wide."""
+    case, nf = result.case, result.tank.n_fluid
+    g = case.geometry
+    top = max(float(np.load(f)["x"][:nf, 1].max()) for f in files)
+    x_lo, x_hi = -2.0 * g.dx, g.tank_width + 2.0 * g.dx
+    y_lo, y_hi = -2.0 * g.dx, min(g.tank_height, max(top, g.column_height)) * 1.08
+    width = 7.4
+    height = float(np.clip(0.82 * (width - 1.4) * (y_hi - y_lo) / (x_hi - x_lo) + 0.9, 2.6, 7.0))
+    fig, ax = subplots(figsize=(width, height))
+    first = np.load(files[0])
+    # a particle about dx across: the axes are about (width - 1.4) inches for x_hi - x_lo
+    dot = (width - 1.4) * 72.0 * g.dx / (x_hi - x_lo)
+    sc = ax.scatter(first["x"][:nf, 0], first["x"][:nf, 1], s=max(dot**2, 0.5),
+                    c=np.zeros(nf), cmap="viridis", linewidths=0,
+                    vmin=0, vmax=np.sqrt(2 * case.physics.gravity * g.column_height))
+    fig.colorbar(sc, ax=ax, label="|v| (m/s)")
+    ax.plot([0, 0, g.tank_width, g.tank_width], [g.tank_height, 0, 0, g.tank_height], "k-",
+            lw=2.0, zorder=3)  # the walls and the bed, over the particles that touch them
+    ax.set_aspect("equal")
+    ax.set_xlim(x_lo, x_hi)
+    ax.set_ylim(y_lo, y_hi)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    title = ax.set_title("")
+    return fig, sc, title
 
 
 def _compare_axes(results: Sequence[tuple[str, Any]]) -> tuple[Figure, Any]:

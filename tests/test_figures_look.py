@@ -256,3 +256,27 @@ def test_the_height_plot_names_the_returning_surge(captured, tmp_path: Path) -> 
                                 result.history["height"])
     assert back is not None  # at a/8 too the surge is back at the wall before t = 1 s
     assert any("reflected" in n for n in notes), notes
+
+
+def test_the_animations_show_the_water_large_and_each_tank_has_one(tmp_path: Path) -> None:
+    """The GIF's frame is cropped to where the water goes (the dam break's walls are 6a high,
+    the water stays lower), with the bed drawn, about 800 pixels wide; the still tanks get one
+    too."""
+    from PIL import Image
+
+    case = pysph_edu.load_case("dam_break", {"dx": 0.146 / 8, "t_end": 0.3})
+    result = pysph_edu.run(case, out_dir=tmp_path / "dam")
+    files = sorted((tmp_path / "dam" / "snapshots").glob("step_*.npz"))
+    fig, _, _ = plotting.animation_figure(result, files)
+    ax = fig.axes[0]
+    g = case.geometry
+    assert g.column_height <= ax.get_ylim()[1] < 0.6 * g.tank_height
+    bed = [line for line in ax.get_lines() if 0.0 in line.get_ydata()]
+    assert bed and bed[0].get_zorder() > ax.collections[0].get_zorder()
+    gif = plotting.animate(result, tmp_path / "dam.gif")
+    with Image.open(gif) as im:
+        assert im.size[0] >= 700 and im.n_frames == len(files)
+    tank = pysph_edu.run(pysph_edu.load_case("still_tank_eos", {"dx": 0.05, "t_end": 0.3}),
+                         out_dir=tmp_path / "tank")
+    drawn = tank.case.problem.figures(tank, tmp_path / "tank")
+    assert (tmp_path / "tank" / "still_tank_eos.gif") in drawn

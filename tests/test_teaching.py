@@ -126,7 +126,8 @@ def test_figures_command_writes_every_figure_of_its_index(tmp_path: Path) -> Non
                 "still_tank/fig11_initial.png", "still_tank/fig12_still_tank.png",
                 "dam_break/fig14_dam_break.png", "dam_break/front_and_height.png",
                 "flowchart_heat_plate.png", "flowchart_still_tank.png",
-                "flowchart_dam_break.png", "convergence.png", "dam_break/dam_break.gif"}
+                "flowchart_dam_break.png", "convergence.png", "dam_break/dam_break.gif",
+                "still_tank/still_tank.gif", "still_tank_eos/still_tank_eos.gif"}
     assert expected <= set(images)
     for name in images:
         assert (tmp_path / name).stat().st_size > 10_000, name

@@ -15,7 +15,7 @@ from typing import Any
 from numpy.typing import NDArray
 
 from ..case import Case, CaseError
-from ..plotting import plot_compare_still_tank, plot_fig11, plot_fig12
+from ..plotting import animate, plot_compare_still_tank, plot_fig11, plot_fig12
 from ..reference import hydrostatic_figures
 from .base import Report
 from .tank import Tank, TankProblem, absolute_pressure, centreline_profile
@@ -43,9 +43,15 @@ class StillTank(TankProblem):
                                    y_line, p_line, history, tank.dx)
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
-        """Fig. 11 (the particles at t = 0) and Fig. 12 (the still tank against hydrostatics)."""
-        return [plot_fig11(result, out and out / "fig11_initial.png"),
-                plot_fig12(result, out and out / "fig12_still_tank.png")]
+        """Fig. 11 (the particles at t = 0), Fig. 12 (the still tank against hydrostatics)
+        and an animation (into a folder only: what stays still, watched)."""
+        drawn = [plot_fig11(result, out and out / "fig11_initial.png"),
+                 plot_fig12(result, out and out / "fig12_still_tank.png")]
+        if out is not None:
+            gif = animate(result, out / f"{result.case.name}.gif")
+            if gif is not None:
+                drawn.append(gif)
+        return drawn
 
     def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
         return plot_compare_still_tank(results, path)
