@@ -53,6 +53,25 @@ def scipy_loop(case: pysph_edu.Case) -> tuple[float, int, np.ndarray]:
     return time.perf_counter() - start, steps, temperature
 
 
+def bare_product(case: pysph_edu.Case, repeat: int = 2000) -> tuple[float, int]:
+    """The best time of the scipy loop's matrix-vector product alone, in seconds, and the
+    operator's entries: what one step of the algorithm must at least load."""
+    from scipy.sparse import csr_matrix
+
+    plate = build_plate(case)
+    op = build_operator(case, plate)
+    rows = np.repeat(np.arange(plate.n_real), np.diff(op.lists.start))
+    matrix = csr_matrix((op.c, (rows, op.lists.neighbour - 1)), shape=(plate.n_real, plate.n))
+    temperature = plate.temperature.copy()
+    best = float("inf")
+    for _ in range(10):
+        start = time.perf_counter()
+        for _ in range(repeat):
+            matrix @ temperature
+        best = min(best, (time.perf_counter() - start) / repeat)
+    return best, int(matrix.nnz)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
@@ -72,6 +91,10 @@ def main() -> None:
         a, b = statistics.median(ours), statistics.median(theirs)
         diff = float(np.abs(temperature - result.temperature).max())
         print(f"{label:<22} {steps:>7} {a:>19.3f} {b:>22.3f} {a / b:>6.2f}  {diff:.1e}")
+        product, entries = bare_product(case)
+        print(f"  one step of ours {1e6 * a / steps:.1f} us; scipy's matrix-vector product "
+              f"alone {1e6 * product:.1f} us ({1e9 * product / entries:.2f} ns for each of "
+              f"its {entries:,} entries)")
     print("goal (issue): the ratio at most 0.4 on one thread")
 
 
