@@ -21,7 +21,7 @@ from .driver import CHECKPOINT_EVERY, run_or_stop
 from .errors import EXIT_CODES, SIGNAL_EXIT, BlowUp, Interrupted, LateInterrupt, RunsFailed
 from .explain import plot_flowchart
 from .export import SUPPORTED, export
-from .figures import make_all
+from .figures import make_all, write_index
 from .kernels import kernel_name, lattice_table
 from .output import package_version
 from .plotting import plot_convergence
@@ -330,13 +330,28 @@ DEMO_EXTRA: list[tuple[str, str, dict[str, Any]]] = [
 """Runs beyond the paper that ``pysph-edu demo`` adds to the table."""
 
 
+DEMO_INTRO = (
+    "What `pysph-edu demo` ran: the three problems of Section 5 of Fraga Filho (CILAMCE "
+    "2016) at the case files' settings (the heat plate at 50 particles per side against its "
+    "series solution; the still tanks, with Batchelor's modified pressure and with the full "
+    "Tait equation, against hydrostatics at dx = 0.02 m; the dam break at a/32 against Martin "
+    "& Moyce and Koshizuka & Oka), the plate again with type II walls and with CSPM, the "
+    "paper's convergence study (50 to 90 particles per side, every kernel), the Laplacian on "
+    "a jittered lattice, and the plate's boundary treatments side by side. Each figure has "
+    "its caption below it; the comparison table, every run's summary.json and every table "
+    "follow at the end.")
+"""The paragraph the demo's index page opens with."""
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     print("== the paper's three cases, their figures and the comparison with the references")
-    index = make_all(out, extra=DEMO_EXTRA)
+    make_all(out, extra=DEMO_EXTRA)
     print("\n== beyond the paper: boundary treatments of the plate against the paper's setting")
     _study("boundaries", "heat_plate", {}, out / "studies", [], [], args.workers)
-    print(f"\nevery figure, its caption and the comparison tables: {index}")
+    md, page = write_index(out, intro=DEMO_INTRO)  # again: with the study's table too
+    print(f"\nevery figure, its caption, the comparison tables and every run's numbers: {md}")
+    print(f"open in a browser: {page}")
     return 0
 
 

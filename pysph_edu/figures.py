@@ -37,6 +37,10 @@ from .study import (
 
 CAPTIONS: dict[str, str] = {}
 
+TABLE: list[tuple[str, str, str, float]] = []
+"""The comparison with the references of the last ``make_all``: (run, reference, error
+figures, wall time in s), one row per run."""
+
 
 def _caption(name: str, text: str) -> None:
     CAPTIONS[name] = text
@@ -310,39 +314,84 @@ def make_all(out: str | Path, quick: bool = False,
         "dx. Eq. (13) (Brookshaw) gets worse as the lattice is refined, CSPM stalls, the "
         "second-order consistent Laplacian is exact for the quadratic field and converges on "
         "the smooth one (pysph-edu study laplacian).")
-    lines = ["# pysph-edu: the figures of Fraga Filho (CILAMCE 2016)", ""]
-    for name, caption in CAPTIONS.items():
-        lines += [f"## {_heading(caption)}", "", f"![{name}]({name})", "", caption, ""]
-    lines += ["## Comparison with the references", "",
-              "| run | reference | error figures | wall time (s) |", "|---|---|---|---|"]
-    lines += [f"| {f} | {ref} | {fig} | {wall:.1f} |" for f, ref, fig, wall in table]
-    index = out / "index.md"
-    index.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    write_index_html(out / "index.html", table)
+    TABLE[:] = table
+    index, _ = write_index(out)
     print(f"\n{'run':<18} {'reference':<16} {'error figures':<62} {'wall (s)':>8}")
     for folder, reference, figures, wall in table:
         print(f"{folder:<18} {reference:<16} {figures:<62} {wall:>8.1f}")
     return index
 
 
-def _heading(caption: str, most: int = 110) -> str:
-    """A caption's heading: its first sentence (a "Fig. N" or "Eq." does not end one)."""
+def _heading(caption: str) -> str:
+    """A caption's heading: its first sentence, whole (a "Fig. N" or "Eq." does not end one)."""
     ends = [m.end() for m in re.finditer(r"[.;]\s", caption + " ")
             if not re.search(r"(Fig|Figs|Eq|Eqs|al|vs|e\.g|i\.e)\.\s$", caption[:m.end()])]
-    first = caption[: ends[0]].strip().rstrip(".;") if ends else caption
-    if len(first) > most:
-        first = first[:most].rsplit(" ", 1)[0] + " ..."
-    return first
+    return caption[: ends[0]].strip().rstrip(".;") if ends else caption
 
 
-def write_index_html(path: Path, table: list) -> Path:
-    """The index as a page a browser shows: every figure with its caption, then the table."""
+TITLE = "pysph-edu: the figures of Fraga Filho (CILAMCE 2016)"
+
+_CSV_ROWS_SHOWN = 40
+"""A CSV of at most this many rows is shown as a table in the index (a study's); a longer
+one (a figure's data) is linked only."""
+
+
+def _files(out: Path) -> tuple[list[Path], list[Path]]:
+    """Every summary.json and every CSV below ``out``, relative to it, in order."""
+    summaries = sorted(p.relative_to(out) for p in out.rglob("summary.json"))
+    tables = sorted(p.relative_to(out) for p in out.rglob("*.csv"))
+    return summaries, tables
+
+
+def _csv_rows(path: Path) -> list[list[str]] | None:
+    """The rows of a small CSV (header first), or None when it is too long to show."""
+    import csv
+
+    with path.open(newline="", encoding="utf-8") as f:
+        rows = [row for row in csv.reader(f) if row and not row[0].startswith("#")]
+    return rows if 1 < len(rows) <= _CSV_ROWS_SHOWN + 1 else None
+
+
+def write_index(out: Path, intro: str | None = None) -> tuple[Path, Path]:
+    """``index.md`` and ``index.html`` of ``out``: the paragraph ``intro`` (what was run), every
+    figure of :data:`CAPTIONS` with its whole caption, the comparison :data:`TABLE`, and a link
+    to every summary.json and CSV below ``out`` (the small CSVs, a study's, shown as tables)."""
+    summaries, tables = _files(out)
+    lines = [f"# {TITLE}", ""]
+    if intro:
+        lines += [intro, ""]
+    for name, caption in CAPTIONS.items():
+        lines += [f"## {_heading(caption)}", "", f"![{name}]({name})", "", caption, ""]
+    lines += ["## Comparison with the references", "",
+              "| run | reference | error figures | wall time (s) |", "|---|---|---|---|"]
+    lines += [f"| {f} | {ref} | {fig} | {wall:.1f} |" for f, ref, fig, wall in TABLE]
+    lines += ["", "## The runs' numbers and the tables", ""]
+    lines += [f"- [{p}]({p.as_posix()})" for p in [*summaries, *tables]]
+    for p in tables:
+        rows = _csv_rows(out / p)
+        if rows:
+            lines += ["", f"### {p.as_posix()}", "", "| " + " | ".join(rows[0]) + " |",
+                      "|" + "---|" * len(rows[0])]
+            lines += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    md = out / "index.md"
+    md.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return md, write_index_html(out / "index.html", TABLE, intro, summaries, tables)
+
+
+def write_index_html(path: Path, table: list, intro: str | None = None,
+                     summaries: list[Path] | None = None,
+                     tables: list[Path] | None = None) -> Path:
+    """The index as a page a browser shows: ``intro``, every figure with its caption, the
+    comparison table, then the links to the runs' numbers and the small CSVs as tables."""
+    esc = html.escape
     parts = ["<!DOCTYPE html>", "<html lang='en'><head><meta charset='utf-8'>",
-             "<title>pysph-edu: the figures of Fraga Filho (CILAMCE 2016)</title>",
+             f"<title>{esc(TITLE)}</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
              "img{max-width:100%;border:1px solid #ddd}table{border-collapse:collapse}"
              "td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}</style></head><body>",
-             "<h1>pysph-edu: the figures of Fraga Filho (CILAMCE 2016)</h1>"]
+             f"<h1>{esc(TITLE)}</h1>"]
+    if intro:
+        parts.append(f"<p>{esc(intro)}</p>")
     for name, caption in CAPTIONS.items():
         parts += [f"<h2>{html.escape(_heading(caption))}</h2>",
                   f"<figure><img src='{html.escape(name)}' alt='{html.escape(name)}'>"
@@ -352,7 +401,22 @@ def write_index_html(path: Path, table: list) -> Path:
     parts += [f"<tr><td>{html.escape(str(f))}</td><td>{html.escape(str(ref))}</td>"
               f"<td>{html.escape(str(fig))}</td><td>{wall:.1f}</td></tr>"
               for f, ref, fig, wall in table]
-    parts += ["</table></body></html>"]
+    parts.append("</table>")
+    listed = [*(summaries or []), *(tables or [])]
+    if listed:
+        parts += ["<h2>The runs' numbers and the tables</h2>", "<ul>"]
+        parts += [f"<li><a href='{esc(p.as_posix())}'>{esc(p.as_posix())}</a></li>"
+                  for p in listed]
+        parts.append("</ul>")
+    for p in tables or []:
+        rows = _csv_rows(path.parent / p)
+        if rows:
+            parts += [f"<h3>{esc(p.as_posix())}</h3>", "<table><tr>"
+                      + "".join(f"<th>{esc(c)}</th>" for c in rows[0]) + "</tr>"]
+            parts += ["<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>"
+                      for r in rows[1:]]
+            parts.append("</table>")
+    parts.append("</body></html>")
     path.write_text("\n".join(parts) + "\n", encoding="utf-8")
     return path
 

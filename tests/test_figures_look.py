@@ -93,6 +93,33 @@ def test_index_headings_are_sentences_and_there_is_an_html_page(tmp_path: Path) 
     assert "{'" not in text  # no Python dict reprs
 
 
+def test_the_index_opens_with_what_ran_and_links_every_summary_and_table(tmp_path: Path) -> None:
+    """index.md and index.html: the intro paragraph first, whole captions as headings (no
+    "..."), a link to every summary.json and CSV below the folder, a small CSV as a table."""
+    long = ("Fig. 9: " + "a caption whose first sentence is long, " * 4 + "and ends here. More.")
+    figures.CAPTIONS.clear()
+    figures.CAPTIONS["a.png"] = long
+    figures.TABLE[:] = [("heat_plate", "series solution", "max 7.6 degC", 1.0)]
+    (tmp_path / "heat_plate").mkdir()
+    (tmp_path / "heat_plate" / "summary.json").write_text("{}")
+    (tmp_path / "studies").mkdir()
+    (tmp_path / "studies" / "boundaries.csv").write_text("boundary,n,mean\ntype1,50,0.867\n"
+                                                         "type2,50,0.0036\n")
+    (tmp_path / "fig4_kernels.csv").write_text("r\n" + "\n".join(map(str, range(100))) + "\n")
+    md, page = figures.write_index(tmp_path, intro="What the demo ran: <everything>.")
+    text, html_text = md.read_text(), page.read_text()
+    assert text.splitlines()[2] == "What the demo ran: <everything>."
+    intro = html_text.index("<p>What the demo ran: &lt;everything&gt;.</p>")
+    assert intro < html_text.index("<h2>")
+    heading = figures._heading(long)
+    assert heading.endswith("and ends here") and "..." not in heading
+    assert f"## {heading}" in text and f"<h2>{heading}</h2>" in html_text
+    for link in ("heat_plate/summary.json", "studies/boundaries.csv", "fig4_kernels.csv"):
+        assert f"]({link})" in text and f"href='{link}'" in html_text
+    assert "| type2 | 50 | 0.0036 |" in text and "<td>0.0036</td>" in html_text
+    assert "| 99 |" not in text  # a figure's long data file is linked, not shown
+
+
 def _unlabelled(fig) -> list[str]:
     """The axes of a figure that show numbers along an axis without saying what they are."""
     fig.canvas.draw()  # the tick labels get their text when drawn
