@@ -451,6 +451,9 @@ def _run_caption(name: str, file: str, s: dict[str, Any]) -> str:
     if file.startswith("fig14"):
         return "Fig. 14: the dam break at t = 0, 0.25, 0.5, 0.75 and 1 s, coloured by pressure."
     if file.startswith("front"):
+        shift = s.get("front_best_shift_T")
+        after = (f"; dashed, the same front at T - {shift:.3f}, the one shift that fits Martin "
+                 "& Moyce best (their gate took time to lift)") if shift is not None else ""
         return ("Dam break against Martin & Moyce (1952) and Koshizuka & Oka (1996): surge front "
-                "and residual column height, no time shift.")
+                f"and residual column height, with the instant release as run{after}.")
     return f"Animation: {name}, coloured by speed."
