@@ -42,6 +42,7 @@ import numpy as np
 import pysph_edu
 from pysph_edu import load_case
 from pysph_edu._fortran import build_info, core
+from pysph_edu.case import parse_override
 from pysph_edu.problems.tank import _FUSED_TERMS, TankRun, _rate_arguments
 from pysph_edu.search import pair_list
 
@@ -54,21 +55,17 @@ GOALS = {"case file": 0.25, "matched": 0.2}
 
 
 def overrides(settings: list[str]) -> dict[str, object]:
-    """bench-peer's --set list as load_case overrides."""
-    out: dict[str, object] = {}
-    for kv in [*GEOMETRY, *settings]:
-        key, value = kv.split("=", 1)
-        out[key] = {"true": True, "false": False}.get(value, value)
-        if isinstance(out[key], str):
-            try:
-                out[key] = float(value) if key != "kernel" else value
-            except ValueError:
-                pass
-    return out
+    """bench-peer's --set list as load_case overrides, read as the command line reads them."""
+    return dict(parse_override(kv) for kv in [*GEOMETRY, *settings])
 
 
-def state_at(case: pysph_edu.Case, t: float, folder: Path) -> tuple[TankRun, int]:
-    """Our run up to t, its state and the loop's pair list written for floor_pass."""
+Pairs = tuple[np.ndarray, np.ndarray, int, int]
+"""A pair list as fluid_rates takes it: pair_i, pair_j, the SPH pairs first (n_near of
+them), then the n_far pairs with the contour."""
+
+
+def state_at(case: pysph_edu.Case, t: float, folder: Path) -> tuple[TankRun, Pairs]:
+    """Our run up to t and the loop's pair list there, both written for floor_pass."""
     run = TankRun(case)
     run.start()
     while run.t < t:
@@ -95,14 +92,13 @@ def state_at(case: pysph_edu.Case, t: float, folder: Path) -> tuple[TankRun, int
     num, phys = case.numerics, case.physics
     np.array([cst.h, cst.c0, phys.rho0, cst.b, phys.gamma, num.av_alpha, num.diffusion_delta,
               cst.g[1]]).tofile(folder / "par")
-    run.pairs_for_rates = (pair_i, pair_j, n_near, n_far)  # type: ignore[attr-defined]
-    return run, n_near
+    return run, (pair_i, pair_j, n_near, n_far)
 
 
-def time_ours(case: pysph_edu.Case, run: TankRun, repeat: int) -> float:
+def time_ours(case: pysph_edu.Case, run: TankRun, pairs: Pairs, repeat: int) -> float:
     """The best time of fluid_rates on the run's state and pair list, in microseconds."""
     tank, cst = run.tank, run.cst
-    pair_i, pair_j, n_near, n_far = run.pairs_for_rates  # type: ignore[attr-defined]
+    pair_i, pair_j, n_near, n_far = pairs
     args = _rate_arguments(case, cst, tank)
     for key in ("grid", "r_cut", "n_searched", "n_sph"):
         args.pop(key)
@@ -156,12 +152,13 @@ def main() -> None:
             rest = sum(v for k, v in stages.items() if k != "forces")
             folder = Path(tmp) / name.replace(" ", "_")
             folder.mkdir()
-            run, n_pairs = state_at(load_case("dam_break", overrides(settings)), 0.3, folder)
+            run, pairs = state_at(load_case("dam_break", overrides(settings)), 0.3, folder)
+            n_pairs = pairs[2]
             diffusion = "1" if case.routines.density_diffusion else "0"
             floor = float(subprocess.run([str(exe), str(folder), diffusion, str(args.repeat)],
                                          capture_output=True, text=True,
                                          check=True).stdout.split()[0])
-            ours = time_ours(case, run, args.repeat)
+            ours = time_ours(case, run, pairs, args.repeat)
             rows.append((name, summary["steps"], floor, ours, rest, stages))
             print(f"{name:<10} {summary['steps']:>6} {n_pairs:>7} {floor:>11.0f} {ours:>10.0f} "
                   f"{ours / floor:>10.2f} {rest:>22.0f}")

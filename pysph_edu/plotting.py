@@ -345,10 +345,9 @@ def _surge_back(tau: Any, height: Any) -> int | None:
     back wall rises to half as much again as its lowest value so far: the surge that the
     far wall threw back has arrived (None if it has not within the run)."""
     height = np.asarray(height, dtype=float)
-    for i in np.flatnonzero(np.asarray(tau) > 3.0):
-        if height[i] > 1.5 * float(np.min(height[: i + 1])):
-            return int(i)
-    return None
+    lowest = np.minimum.accumulate(height)  # the lowest so far, at each record
+    rises = np.flatnonzero((np.asarray(tau) > 3.0) & (height > 1.5 * lowest))
+    return int(rises[0]) if rises.size else None
 
 
 def _label(ax: Any, x: tuple[str, float], y: tuple[str, tuple[float, float]],
