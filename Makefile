@@ -11,7 +11,8 @@ OUT ?= out
 
 CHECKED ?= .venv-checked
 UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operators.py \
-	fortran/test_fluid_units.py problems/test_reference.py problems/test_passes.py \
+	fortran/test_fluid_units.py fortran/test_periodic.py problems/test_reference.py \
+	problems/test_passes.py problems/test_channels.py \
 	test_properties.py
 
 .PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
@@ -46,6 +47,7 @@ validate: setup
 	@status=0; \
 	$(BIN)/python scripts/validate_heat.py --out $(OUT)/validate || status=1; \
 	$(BIN)/python scripts/validate_fluid.py --out $(OUT)/validate_fluid || status=1; \
+	$(BIN)/python scripts/validate_channels.py --out $(OUT)/validate_channels || status=1; \
 	$(BIN)/python scripts/validate_sweep.py --out $(OUT)/validate_sweep --workers 2 || status=1; \
 	exit $$status
 

@@ -134,15 +134,19 @@ py.install_sources(
   files(
     'pysph_edu/problems/__init__.py',
     'pysph_edu/problems/base.py',
+    'pysph_edu/problems/channel.py',
+    'pysph_edu/problems/couette.py',
     'pysph_edu/problems/dam_break.py',
     'pysph_edu/problems/heat_plate.py',
+    'pysph_edu/problems/poiseuille.py',
     'pysph_edu/problems/still_tank.py',
     'pysph_edu/problems/tank.py',
   ),
   subdir: 'pysph_edu/problems',
 )
 py.install_sources(files('cases/heat_plate.toml', 'cases/still_tank.toml',
-                         'cases/still_tank_eos.toml', 'cases/dam_break.toml'),
+                         'cases/still_tank_eos.toml', 'cases/dam_break.toml',
+                         'cases/poiseuille.toml', 'cases/couette.toml'),
                    subdir: 'pysph_edu/cases')
 py.install_sources(files('pysph_edu/data/README.md', 'pysph_edu/data/koshizuka_oka_1996_front.csv',
                          'pysph_edu/data/martin_moyce_1952_front_n2.csv',

@@ -4,8 +4,8 @@
 !> Type I virtual particles (on the contour) carry the wall temperature and
 !> are never updated: nothing to compute. Type II virtual particles (outside
 !> the contour) are mirror images of real particles and are updated here.
-!> For the fluid: collisions with wall planes (Fig. 5) and the state of type II
-!> wall particles.
+!> For the fluid: collisions with wall planes (Fig. 5), the state of type II
+!> wall particles, and periodic directions (a channel, a vortex in a box).
 module sph_boundaries
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
@@ -13,7 +13,7 @@ module sph_boundaries
   implicit none
   private
   public :: mirror_temperature, reflect_planes, adami_wall_state, wall_pressure_pair, wall_state
-  public :: plane_depth
+  public :: plane_depth, periodic_image, periodic_factors, wrap_periodic
 
 contains
 
@@ -86,32 +86,35 @@ contains
   !> A wall particle keeps the lattice's volume V_w = dx^dim, so its mass
   !> follows its density (Adami et al., sect. 2.3): with m_w = rho0 V_w instead,
   !> the first fluid row of a hydrostatic tank feels a net force of about
-  !> -13 % of g. The wall particles themselves stay at rest (v_w = 0: what the
-  !> continuity equation and the artificial viscosity see); the mirrored
-  !> velocity v~ is returned apart, for the laminar viscous term only
-  !> (Adami et al., Eq. 23). A wall particle with no fluid around keeps
+  !> -13 % of g. The wall particles keep their own velocity v_w (0 for a wall at
+  !> rest; a lid's or a belt's prescribed velocity: what the continuity equation and
+  !> the artificial viscosity see); the mirrored velocity
+  !> $\tilde{\mathbf{v}}_w = 2\mathbf{v}_w - \sum_f \mathbf{v}_f W_{wf} / \sum_f W_{wf}$
+  !> is returned apart, for the laminar viscous term only (Adami et al., Eqs. 22-23). A wall particle with no fluid around keeps
   !> P = 0, rho0, v~ = 0. A wall cannot pull on the fluid: a negative
   !> extrapolated P_w (a fluid particle under tension near the wall, a thin
   !> film) is set to 0. Without that, single particles of the dam break stay
   !> glued to the side walls above the column and creep across the wall plane.
   pure subroutine adami_wall_state(n_fluid, rho0, b, gamma, g, no_slip, volume, x, v, rho, p, m, &
-                                   pair_i, pair_j, w, v_visc, status)
+                                   pair_i, pair_j, w, v_visc, status, period)
     integer, intent(in) :: n_fluid          !< particles 1..n_fluid are fluid, the rest wall
     real(dp), intent(in) :: rho0, b, gamma  !< equation of state (Eq. 8)
     real(dp), contiguous, intent(in) :: g(:)            !< gravity (zero with modified pressure)
     logical, intent(in) :: no_slip                      !< mirror the fluid velocity for viscosity
     real(dp), intent(in) :: volume                      !< V_w of a wall particle, dx^dim
     real(dp), contiguous, intent(in) :: x(:, :)         !< positions (dim, n)
-    real(dp), contiguous, intent(in) :: v(:, :)         !< velocities (walls at rest)
+    real(dp), contiguous, intent(in) :: v(:, :)         !< velocities (walls: their own)
     real(dp), contiguous, intent(inout) :: rho(:), p(:), m(:) !< wall entries set
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: w(:)            !< W_ab per pair
     real(dp), contiguous, intent(out) :: v_visc(:, :)   !< velocity the viscous term sees
     integer, intent(out) :: status                      !< status_no_memory, or ok
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     real(dp), allocatable :: sum_w(:), sum_p(:)
-    real(dp) :: g_dot_x
+    real(dp) :: g_dot_x, per(size(x, 1)), inv(size(x, 1)), xwf(size(x, 1))
     integer :: k, d, fl, wl, n
     n = size(x, 2)
+    call periodic_factors(size(x, 1), per, inv, period)
     allocate (sum_w(n), sum_p(n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
@@ -124,38 +127,42 @@ contains
       wl = max(pair_i(k), pair_j(k))
       if (fl > n_fluid .or. wl <= n_fluid) cycle
       g_dot_x = 0.0_dp  ! g . X_wf
+      xwf = periodic_image(x(:, wl) - x(:, fl), per, inv)
       do d = 1, size(x, 1)
-        g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
+        g_dot_x = g_dot_x + g(d) * xwf(d)
         v_visc(d, wl) = v_visc(d, wl) - v(d, fl) * w(k)
       end do
       sum_w(wl) = sum_w(wl) + w(k)
       sum_p(wl) = sum_p(wl) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * w(k)
     end do
-    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, v_visc)
+    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, v, rho, p, m, v_visc)
     status = status_ok
   end subroutine adami_wall_state
 
   !> The wall particles' state from their sums over the fluid (adami_wall_state):
   !> $P_w = \max(S^P_w / S^W_w, 0)$, $\rho_w$ from Eq. (8) inverted, $m_w = \rho_w V_w$ and
-  !> $\tilde{\mathbf{v}}_w = S^v_w / S^W_w$ (no slip) or 0, with $S^W_w = \sum_f W_{wf}$,
+  !> $\tilde{\mathbf{v}}_w = 2\mathbf{v}_w + S^v_w / S^W_w$ (no slip) or $\mathbf{v}_w$, with
+  !> $S^W_w = \sum_f W_{wf}$,
   !> $S^P_w = \sum_f (P_f + \rho_f\, \mathbf{g}\cdot X_{wf}) W_{wf}$ and $S^v_w = -\sum_f \mathbf{v}_f W_{wf}$.
-  pure subroutine wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, &
-                             v_visc)
+  pure subroutine wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, v, rho, p, &
+                             m, v_visc)
     integer, intent(in) :: n_fluid                        !< particles 1..n_fluid are fluid
     real(dp), intent(in) :: rho0, b, gamma, volume        !< Eq. (8), V_w
     logical, intent(in) :: no_slip                        !< keep the mirrored velocity
     real(dp), contiguous, intent(in) :: sum_w(:), sum_p(:) !< S^W and S^P per particle
+    real(dp), contiguous, intent(in) :: v(:, :)           !< the walls' own velocities v_w
     real(dp), contiguous, intent(inout) :: rho(:), p(:), m(:) !< wall entries set
     real(dp), contiguous, intent(inout) :: v_visc(:, :)   !< S^v in, v~ out (wall columns)
     integer :: wl
     do wl = n_fluid + 1, size(p)
       if (sum_w(wl) > 0.0_dp) then
         p(wl) = max(sum_p(wl) / sum_w(wl), 0.0_dp)
-        v_visc(:, wl) = v_visc(:, wl) / sum_w(wl)
+        v_visc(:, wl) = 2.0_dp * v(:, wl) + v_visc(:, wl) / sum_w(wl)
       else
         p(wl) = 0.0_dp
+        v_visc(:, wl) = v(:, wl)
       end if
-      if (.not. no_slip) v_visc(:, wl) = 0.0_dp
+      if (.not. no_slip) v_visc(:, wl) = v(:, wl)
       rho(wl) = rho0                                  ! P = 0: no power to take
       if (p(wl) /= 0.0_dp) rho(wl) = tait_density(p(wl), rho0, b, gamma)  ! Eq. (8) inverted
       m(wl) = rho(wl) * volume
@@ -186,5 +193,51 @@ contains
       end do
     end do
   end function plane_depth
+
+  !> Periodic boundary conditions, the separation of a pair (the minimum-image
+  !> convention; Allen & Tildesley 1987, Computer Simulation of Liquids, sect. 1.5):
+  !> in a direction of period L > 0 the pair interacts through its nearest image,
+  !> $$X_{ab} \leftarrow X_{ab} - L\, \mathrm{nint}(X_{ab} / L),$$
+  !> which is the true separation while the support radius is below L/2 (the search
+  !> asks L >= 3 r_cut). `inv_period` is 1/L, or 0 in a direction that is not periodic,
+  !> where L = 0 too and X_ab is kept exactly (X_ab - 0 nint(0) = X_ab). Every pair
+  !> routine of the fluid applies it to X_a - X_b, so a pair across the seam is seen
+  !> as it is, without ghost copies of the particles.
+  pure elemental real(dp) function periodic_image(d, period, inv_period) result(s)
+    real(dp), intent(in) :: d            !< one component of X_a - X_b
+    real(dp), intent(in) :: period       !< L of that direction (0: not periodic)
+    real(dp), intent(in) :: inv_period   !< 1/L (0: not periodic)
+    s = d - period * anint(d * inv_period)
+  end function periodic_image
+
+  !> The periods and their inverses that periodic_image takes, for `dim` directions:
+  !> L_d and 1/L_d where L_d > 0, both 0 elsewhere and when `period` is absent.
+  pure subroutine periodic_factors(dim, per, inv, period)
+    integer, intent(in) :: dim
+    real(dp), intent(out) :: per(dim), inv(dim)       !< L and 1/L (0: not periodic)
+    real(dp), intent(in), optional :: period(:)       !< L per direction, 0 if not periodic
+    integer :: d
+    per = 0.0_dp
+    inv = 0.0_dp
+    if (.not. present(period)) return
+    do d = 1, min(dim, size(period))
+      if (period(d) > 0.0_dp) then
+        per(d) = period(d)
+        inv(d) = 1.0_dp / period(d)
+      end if
+    end do
+  end subroutine periodic_factors
+
+  !> Periodic boundary conditions, the positions: a particle that has left the box
+  !> [0, L) of a periodic direction comes back through the opposite side,
+  !> $x \leftarrow x - L \lfloor x / L \rfloor$. Directions with L = 0 are left alone.
+  pure subroutine wrap_periodic(period, x)
+    real(dp), contiguous, intent(in) :: period(:)     !< L per direction (0: not periodic)
+    real(dp), contiguous, intent(inout) :: x(:, :)    !< positions (dim, n)
+    integer :: d
+    do d = 1, min(size(x, 1), size(period))
+      if (period(d) > 0.0_dp) x(d, :) = modulo(x(d, :), period(d))
+    end do
+  end subroutine wrap_periodic
 
 end module sph_boundaries

@@ -7,6 +7,7 @@ module sph_density
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
   use sph_eos, only: sound_speed_squared
+  use sph_boundaries, only: periodic_image, periodic_factors
   implicit none
   private
   public :: summation_density, continuity_rate, shepard_density, density_diffusion_rate
@@ -35,23 +36,26 @@ contains
   !> Continuity equation, Eq. (9), with the divergence of v in the form of Eq. (5)
   !> (Table 1; Monaghan 1992; Liu & Liu 2003, con_density), d rho/dt = -rho div v:
   !> $\frac{d\rho_a}{dt} = \sum_b m_b\, \mathbf{v}_{ab} \cdot \nabla_a W_{ab}$.
-  pure subroutine continuity_rate(m, x, v, pair_i, pair_j, f, drhodt)
+  pure subroutine continuity_rate(m, x, v, pair_i, pair_j, f, drhodt, period)
     real(dp), contiguous, intent(in) :: m(:)          !< masses
     real(dp), contiguous, intent(in) :: x(:, :)       !< positions (dim, n)
     real(dp), contiguous, intent(in) :: v(:, :)       !< velocities (dim, n)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)          !< F_ab per pair
     real(dp), contiguous, intent(out) :: drhodt(:)    !< d rho / dt
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: k, a, b, d
-    real(dp) :: vdotgrad
+    real(dp) :: vdotgrad, per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     drhodt = 0.0_dp
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
       ! v_ab . grad_a W_ab = v_ab . X_ab F_ab, the same for b (both factors change sign)
       vdotgrad = 0.0_dp
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       do d = 1, size(x, 1)
-        vdotgrad = vdotgrad + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
+        vdotgrad = vdotgrad + (v(d, a) - v(d, b)) * xab(d)
       end do
       vdotgrad = continuity_pair(vdotgrad, f(k))
       drhodt(a) = drhodt(a) + m(b) * vdotgrad
@@ -118,7 +122,8 @@ contains
   !> Fluid-fluid pairs only (Fourtakas et al.), b <= n_fluid.
   !> Each pair adds $+V_b\,d$ to a and $-V_a\,d$ to b, so $\sum_a V_a D_a = 0$.
   pure subroutine density_diffusion_rate(n_fluid, delta, h, c0, rho0, b, gamma, g, hydrostatic, &
-                                         m, rho, x, pair_i, pair_j, f, drhodt, status, c2_of)
+                                         m, rho, x, pair_i, pair_j, f, drhodt, status, c2_of, &
+                                         period)
     integer, intent(in) :: n_fluid                    !< particles 1..n_fluid are fluid
     real(dp), intent(in) :: delta                     !< delta, 0.1 (Molteni & Colagrossi)
     real(dp), intent(in) :: h, c0                     !< smoothing length, speed of sound
@@ -132,9 +137,11 @@ contains
     real(dp), contiguous, intent(inout) :: drhodt(:)  !< d rho / dt, added to
     integer, intent(out) :: status                    !< status_no_memory, or ok
     real(dp), contiguous, intent(in), optional :: c2_of(:)  !< c^2 of the fluid, if known
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     real(dp), allocatable :: c2(:)
     integer :: k, a, bb, d
-    real(dp) :: coeff, g_dot_x, drho_h, term
+    real(dp) :: coeff, g_dot_x, drho_h, term, per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     coeff = 2.0_dp * delta * h * c0
     allocate (c2(n_fluid), stat=status)
     status = allocation_status(status)
@@ -151,8 +158,9 @@ contains
       drho_h = 0.0_dp
       if (hydrostatic) then
         g_dot_x = 0.0_dp  ! g . X_ab
+        xab = periodic_image(x(:, a) - x(:, bb), per, inv)
         do d = 1, size(x, 1)
-          g_dot_x = g_dot_x + g(d) * (x(d, a) - x(d, bb))
+          g_dot_x = g_dot_x + g(d) * xab(d)
         end do
         drho_h = hydrostatic_density_difference(rho(a), rho(bb), c2(a), c2(bb), g_dot_x)
       end if

@@ -2,6 +2,7 @@
 !> and the repulsive force of type I virtual particles (Section 3).
 module sph_external
   use sph_kinds, only: dp
+  use sph_boundaries, only: periodic_image, periodic_factors
   implicit none
   private
   public :: add_gravity, lennard_jones, lennard_jones_pair, lennard_jones_candidates
@@ -27,20 +28,22 @@ contains
   !> zero for r_ab >= r0, an acceleration on the fluid particle a only (the
   !> virtual particle b is fixed). D is of the order of the square of the
   !> largest speed (5 g H for a column of height H).
-  pure subroutine lennard_jones(d, r0, x, pair_i, pair_j, n_fluid, dvdt)
+  pure subroutine lennard_jones(d, r0, x, pair_i, pair_j, n_fluid, dvdt, period)
     real(dp), intent(in) :: d, r0           !< strength D (m^2/s^2) and cut-off r0 (m)
     real(dp), intent(in) :: x(:, :)         !< positions (dim, n)
     integer, intent(in) :: pair_i(:), pair_j(:)
     integer, intent(in) :: n_fluid          !< particles 1..n_fluid are fluid, the rest virtual
     real(dp), intent(inout) :: dvdt(:, :)
+    real(dp), intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: k, a, b
-    real(dp) :: xab(size(x, 1)), r2
+    real(dp) :: xab(size(x, 1)), r2, per(size(x, 1)), inv(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     do k = 1, size(pair_i)
       ! a pair joins one fluid and one virtual particle: put the fluid one in a
       a = min(pair_i(k), pair_j(k))
       b = max(pair_i(k), pair_j(k))
       if (a > n_fluid .or. b <= n_fluid) cycle
-      xab = x(:, a) - x(:, b)
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       r2 = sum(xab**2)
       dvdt(:, a) = dvdt(:, a) + lennard_jones_pair(d, r0, r2) * xab
     end do
@@ -51,15 +54,18 @@ contains
   !> than skin/2 between two searches, so a pair farther apart cannot come within r0).
   !> They are moved, in their order, to the front of pair_i/pair_j(1:n_kept); the others
   !> would add exact zeros (lennard_jones_pair is 0 beyond r0).
-  pure subroutine lennard_jones_candidates(x, r_reach, pair_i, pair_j, n_kept)
+  pure subroutine lennard_jones_candidates(x, r_reach, pair_i, pair_j, n_kept, period)
     real(dp), intent(in) :: x(:, :)                !< positions (dim, n)
     real(dp), intent(in) :: r_reach                !< r0 + skin
     integer, intent(inout) :: pair_i(:), pair_j(:) !< the fluid-contour pairs
     integer, intent(out) :: n_kept                 !< how many are kept, at the front
+    real(dp), intent(in), optional :: period(:)    !< L per direction (0: not periodic)
     integer :: k
+    real(dp) :: per(size(x, 1)), inv(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     n_kept = 0
     do k = 1, size(pair_i)
-      if (sum((x(:, pair_i(k)) - x(:, pair_j(k)))**2) < r_reach**2) then
+      if (sum(periodic_image(x(:, pair_i(k)) - x(:, pair_j(k)), per, inv)**2) < r_reach**2) then
         n_kept = n_kept + 1
         pair_i(n_kept) = pair_i(k)
         pair_j(n_kept) = pair_j(k)

@@ -125,7 +125,15 @@ contains
     status = merge(status_bad_argument, status_ok, bad > 0)
   end function indices_in
 
+  !> status_bad_argument unless every period is finite and >= 0 (0: not periodic).
+  pure integer function periods_in(period) result(status)
+    real(dp), intent(in) :: period(:)
+    status = status_ok
+    if (.not. all(period >= 0.0_dp .and. period <= huge(period))) status = status_bad_argument
+  end function periods_in
+
   !> indices_in for both halves of a pair list, in one pass over them.
+
   pure integer function pairs_in(pair_i, pair_j, n) result(status)
     integer, intent(in) :: pair_i(:), pair_j(:), n
     integer :: k, lo, hi
@@ -255,24 +263,37 @@ contains
   !> status = 1 and n_pairs is the size the list needs. Pairs of two particles
   !> beyond n_active (fixed walls) are left out. The caller owns pair_i and
   !> pair_j (int32, max_pairs each) and can pass the same ones every step;
-  !> entries past n_pairs are left as they are.
-  subroutine direct_search(dim, n, x, r_cut, n_active, max_pairs, pair_i, pair_j, n_pairs, status)
+  !> entries past n_pairs are left as they are. A direction with period(d) = L > 0 is
+  !> periodic (pairs through the nearest image; the box at least 3 r_cut long).
+  subroutine direct_search(dim, n, x, r_cut, n_active, max_pairs, pair_i, pair_j, n_pairs, status, &
+                           period)
     integer, intent(in) :: dim, n, n_active, max_pairs
     real(dp), intent(in) :: x(dim, n), r_cut
     integer, intent(in out) :: pair_i(max_pairs), pair_j(max_pairs)
     !f2py intent(in,out) :: pair_i, pair_j
     integer, intent(out) :: n_pairs, status
-    call core_direct_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active)
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
+    n_pairs = 0
+    status = periods_in(period)
+    if (status /= status_ok) return
+    call core_direct_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, period=period)
   end subroutine direct_search
 
   !> Pair list by the cell grid (sph_search::grid_search), as direct_search.
-  subroutine grid_search(dim, n, x, r_cut, n_active, max_pairs, pair_i, pair_j, n_pairs, status)
+  subroutine grid_search(dim, n, x, r_cut, n_active, max_pairs, pair_i, pair_j, n_pairs, status, &
+                         period)
     integer, intent(in) :: dim, n, n_active, max_pairs
     real(dp), intent(in) :: x(dim, n), r_cut
     integer, intent(in out) :: pair_i(max_pairs), pair_j(max_pairs)
     !f2py intent(in,out) :: pair_i, pair_j
     integer, intent(out) :: n_pairs, status
-    call core_grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active)
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
+    n_pairs = 0
+    status = periods_in(period)
+    if (status /= status_ok) return
+    call core_grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, period=period)
   end subroutine grid_search
 
   !> Neighbour lists of particles 1 .. n_rows from a pair list
@@ -659,7 +680,7 @@ contains
                          gamma, g, g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, &
                          lj_r0, x, v, m, rho, p, max_pairs, n_pairs, pair_i, pair_j, max_lj, &
                          n_lj, lj_i, lj_j, w, f, dvdt, drhodt, v_visc, n_ran, ran, n_within, &
-                         status)
+                         status, period, eta2)
     integer, intent(in) :: dim, n, n_fluid, fused, n_sw, kernel_id, max_pairs, n_pairs
     integer, intent(in) :: max_lj, n_lj, n_ran
     integer, intent(in) :: switches(n_sw), pair_i(max_pairs), pair_j(max_pairs)
@@ -670,9 +691,14 @@ contains
     real(dp), intent(in out) :: dvdt(dim, n), drhodt(n), v_visc(dim, n)
     !f2py intent(in,out) :: m, rho, p, w, f, dvdt, drhodt, v_visc
     integer, intent(out) :: ran(n_ran), n_within, status
+    real(dp), intent(in) :: eta2  !< eta^2/h^2 of the Morris term (default 0.01, Morris et al.'s)
+    !f2py real(dp) optional, intent(in) :: eta2 = 0.01
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
     ran = 0
     n_within = 0
     status = kernel_arguments(kernel_id, dim, h)
+    if (status == status_ok) status = periods_in(period)
     if (status == status_ok .and. (n_sw /= n_switches .or. n_ran /= n_terms .or. &
         n_fluid < 0 .or. n_fluid > n .or. n_pairs < 0 .or. n_pairs > max_pairs .or. &
         n_lj < 0 .or. n_lj > max_lj)) status = status_bad_argument
@@ -683,7 +709,7 @@ contains
                           g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, &
                           v, m, rho, p, pair_i(:n_pairs), pair_j(:n_pairs), lj_i(:n_lj), &
                           lj_j(:n_lj), w(:n_pairs), f(:n_pairs), dvdt, drhodt, v_visc, ran, &
-                          n_within, status)
+                          n_within, status, period, eta2)
   end subroutine fluid_rates
 
   !> The checks of fluid_evaluate and fluid_time_steps: sizes and indices.
@@ -703,7 +729,8 @@ contains
   subroutine fluid_evaluate(dim, n, grid, r_cut, n_searched, n_sph, n_fluid, fused, n_sw, &
                             switches, kernel_id, h, c0, rho0, b, gamma, g, g_body, av_alpha, &
                             av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, p, &
-                            dvdt, drhodt, v_visc, n_ran, ran, n_pairs, n_lj, status)
+                            dvdt, drhodt, v_visc, n_ran, ran, n_pairs, n_lj, status, period, &
+                            eta2)
     integer, intent(in) :: dim, n, grid, n_searched, n_sph, n_fluid, fused, n_sw, kernel_id, n_ran
     integer, intent(in) :: switches(n_sw)
     real(dp), intent(in) :: r_cut, h, c0, rho0, b, gamma, g(dim), g_body(dim), av_alpha, av_beta
@@ -711,15 +738,21 @@ contains
     real(dp), intent(in out) :: m(n), rho(n), p(n), dvdt(dim, n), drhodt(n), v_visc(dim, n)
     !f2py intent(in,out) :: m, rho, p, dvdt, drhodt, v_visc
     integer, intent(out) :: ran(n_ran), n_pairs, n_lj, status
+    real(dp), intent(in) :: eta2  !< eta^2/h^2 of the Morris term (default 0.01, Morris et al.'s)
+    !f2py real(dp) optional, intent(in) :: eta2 = 0.01
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
     ran = 0
     n_pairs = 0
     n_lj = 0
     status = fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, n_sph, n)
+    if (status == status_ok) status = periods_in(period)
     if (status /= status_ok) return
     call core_fluid_evaluate(grid /= 0, r_cut, n_searched, n_sph, fused /= 0, &
                              switches /= 0, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
                              av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, &
-                             rho, p, dvdt, drhodt, v_visc, ran, n_pairs, n_lj, status)
+                             rho, p, dvdt, drhodt, v_visc, ran, n_pairs, n_lj, status, period, &
+                             eta2)
   end subroutine fluid_evaluate
 
   !> Up to n_steps steps of a fluid's loop in one call (sph_integration::fluid_time_steps).
@@ -735,7 +768,7 @@ contains
                               p, dvdt, drhodt, v_visc, v_half, rho_half, dt_prev, started, x0, &
                               v0, rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                               bounces, pair_steps, n_pairs, penetration, stopped, n_ran, ran, &
-                              seconds, status)
+                              seconds, status, period, eta2)
     integer, intent(in) :: dim, n, n_fluid, leapfrog, continuity, grid, n_searched, n_sph
     integer, intent(in) :: fused, n_sw, kernel_id, check_on, n_planes, reflecting, n_steps, n_ran
     integer, intent(in) :: switches(n_sw)
@@ -755,10 +788,15 @@ contains
     !f2py intent(in,out) :: started, steps, dt_limits, bounces, n_pairs, ran
     real(dp), intent(out) :: dt_taken
     integer, intent(out) :: stopped, status
+    real(dp), intent(in) :: eta2  !< eta^2/h^2 of the Morris term (default 0.01, Morris et al.'s)
+    !f2py real(dp) optional, intent(in) :: eta2 = 0.01
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
     logical :: begun
     stopped = 0
     dt_taken = 0.0_dp
     status = fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, n_sph, n)
+    if (status == status_ok) status = periods_in(period)
     if (status == status_ok .and. n_steps < 0) status = status_bad_argument
     if (status /= status_ok) return
     begun = started /= 0
@@ -773,7 +811,7 @@ contains
                                drhodt, v_visc, v_half, rho_half, dt_prev, begun, x0, v0, &
                                rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                                bounces, pair_steps, n_pairs, penetration, stopped, ran, seconds, &
-                               status)
+                               status, period, eta2)
     started = merge(1, 0, begun)
   end subroutine fluid_time_steps
 

@@ -9,6 +9,7 @@ module sph_forces
   use sph_kinds, only: dp
   use sph_status, only: status_ok, allocation_status
   use sph_corrections, only: invert
+  use sph_boundaries, only: periodic_image, periodic_factors
   implicit none
   private
   public :: pressure_acceleration, cspm_gradient_matrices, pressure_acceleration_cspm
@@ -20,7 +21,8 @@ module sph_forces
   !> (an isolated particle, a line of particles) L_a is the identity.
   real(dp), parameter :: cspm_min_det = 0.01_dp
   !> eta^2 = eta_factor h^2 keeps 1/(r^2 + eta^2) finite for a pair that comes very close
-  !> (Monaghan 1992; Morris, Fox & Zhu 1997)
+  !> (Monaghan 1992; Morris, Fox & Zhu 1997): the artificial viscosity's, and the
+  !> default of the laminar viscosity's (its `eta2`, numerics.viscosity_eta2)
   real(dp), parameter :: eta_factor = 0.01_dp
 
 contains
@@ -32,16 +34,18 @@ contains
   !> in front of the same sum: only this sign keeps a still tank still (a test
   !> runs the tank with the term off and sees it collapse).
   !> `status` is status_no_memory when the work array cannot be allocated.
-  pure subroutine pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, dvdt, status)
+  pure subroutine pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, dvdt, status, period)
     real(dp), contiguous, intent(in) :: m(:), rho(:), p(:)  !< mass, density, pressure
     real(dp), contiguous, intent(in) :: x(:, :)             !< positions (dim, n)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)                !< F_ab per pair
     real(dp), contiguous, intent(inout) :: dvdt(:, :)       !< accelerations, added to
     integer, intent(out) :: status
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: k, a, b, d
-    real(dp) :: s, term
+    real(dp) :: s, term, per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1))
     real(dp), allocatable :: p_rho2(:)
+    call periodic_factors(size(x, 1), per, inv, period)
     allocate (p_rho2(size(p)), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
@@ -50,8 +54,9 @@ contains
       a = pair_i(k)
       b = pair_j(k)
       s = pressure_pair(p_rho2(a), p_rho2(b), f(k))
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       do d = 1, size(x, 1)  ! component d of grad_a W_ab = X_ab F_ab
-        term = s * (x(d, a) - x(d, b))
+        term = s * xab(d)
         dvdt(d, a) = dvdt(d, a) - m(b) * term
         dvdt(d, b) = dvdt(d, b) + m(a) * term
       end do
@@ -65,16 +70,18 @@ contains
   !> so that $\mathbf{L}_a \nabla_a W_{ab}$ differentiates linear fields exactly,
   !> also where the support is cut. Where the matrix is nearly singular (an
   !> isolated particle, a thin splash: det < cspm_min_det) L_a is left as the identity.
-  pure subroutine cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status)
+  pure subroutine cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status, period)
     real(dp), contiguous, intent(in) :: m(:), rho(:), x(:, :)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)
     real(dp), contiguous, intent(out) :: l_mat(:, :, :)     !< (dim, dim, n)
     integer, intent(out) :: status                          !< status_no_memory, or ok
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     real(dp), allocatable :: bm(:, :, :)
-    real(dp) :: xab(size(x, 1)), det
+    real(dp) :: xab(size(x, 1)), det, per(size(x, 1)), inv(size(x, 1))
     integer :: k, a, b, c, dim
     dim = size(x, 1)
+    call periodic_factors(dim, per, inv, period)
     allocate (bm(dim, dim, size(x, 2)), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
@@ -82,7 +89,7 @@ contains
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
-      xab = x(:, a) - x(:, b)
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       do c = 1, dim  ! B_a += V_b (X_ab F) (X_ba)^T; the same for b
         bm(:, c, a) = bm(:, c, a) - m(b) / rho(b) * f(k) * xab * xab(c)
         bm(:, c, b) = bm(:, c, b) - m(a) / rho(a) * f(k) * xab * xab(c)
@@ -109,15 +116,18 @@ contains
   !> reads a cut support, 1.89 g at a free surface.) The pair forces are no
   !> longer equal and opposite, so momentum is not conserved exactly: the
   !> price of consistency.
-  pure subroutine pressure_acceleration_cspm(m, rho, p, x, pair_i, pair_j, f, l_mat, dvdt, status)
+  pure subroutine pressure_acceleration_cspm(m, rho, p, x, pair_i, pair_j, f, l_mat, dvdt, status, &
+                                             period)
     real(dp), contiguous, intent(in) :: m(:), rho(:), p(:), x(:, :)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:), l_mat(:, :, :)
     real(dp), contiguous, intent(inout) :: dvdt(:, :)
     integer, intent(out) :: status                          !< status_no_memory, or ok
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     real(dp), allocatable :: grad_p(:, :)
     integer :: k, a, b, d
-    real(dp) :: s
+    real(dp) :: s, per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     allocate (grad_p(size(x, 1), size(x, 2)), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
@@ -126,9 +136,10 @@ contains
       a = pair_i(k)
       b = pair_j(k)
       s = (p(b) - p(a)) * f(k)  ! (P_b - P_a) F_ab; grad_b W_ba = -grad_a W_ab
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       do d = 1, size(x, 1)
-        grad_p(d, a) = grad_p(d, a) + m(b) / rho(b) * s * (x(d, a) - x(d, b))
-        grad_p(d, b) = grad_p(d, b) + m(a) / rho(a) * s * (x(d, a) - x(d, b))
+        grad_p(d, a) = grad_p(d, a) + m(b) / rho(b) * s * xab(d)
+        grad_p(d, b) = grad_p(d, b) + m(a) / rho(a) * s * xab(d)
       end do
     end do
     call apply_cspm(rho, l_mat, grad_p, dvdt)
@@ -154,7 +165,11 @@ contains
   !>   \frac{X_{ab} \cdot \nabla_a W_{ab}}{r_{ab}^2 + \eta^2} \mathbf{v}_{ab},\quad \mu = \rho\nu,\ \eta^2 = 0.01 h^2.$$
   !> For equal densities it is Eq. (14)'s $2\nu \sum_b (m_b/\rho_b) \mathbf{v}_{ab}
   !> (X_{ab}\cdot\nabla_a W_{ab})/|X_{ab}|^2$; this symmetric form conserves momentum.
-  pure subroutine morris_viscosity(m, rho, nu, h, x, v, pair_i, pair_j, f, dvdt)
+  !> eta^2 = `eta2` h^2 (default 0.01, Morris et al.'s) only keeps a very close pair
+  !> finite, but it also weakens every pair by r^2/(r^2 + eta^2): by 4 % for the nearest
+  !> neighbour at h = 2 dx, the same at every resolution, so that the viscosity converges
+  !> to about 1.5 % less than nu (Poiseuille flow's steady error stalls there; README).
+  pure subroutine morris_viscosity(m, rho, nu, h, x, v, pair_i, pair_j, f, dvdt, period, eta2)
     real(dp), contiguous, intent(in) :: m(:), rho(:)        !< mass, density
     real(dp), intent(in) :: nu                              !< kinematic viscosity, m^2/s
     real(dp), intent(in) :: h                               !< smoothing length
@@ -162,14 +177,19 @@ contains
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)
     real(dp), contiguous, intent(inout) :: dvdt(:, :)
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
+    real(dp), intent(in), optional :: eta2                   !< eta^2 / h^2 (default 0.01)
     integer :: k, a, b
-    real(dp) :: r2, c
+    real(dp) :: r2, c, per(size(x, 1)), inv(size(x, 1)), eta2_h2
+    call periodic_factors(size(x, 1), per, inv, period)
+    eta2_h2 = eta_factor * h**2
+    if (present(eta2)) eta2_h2 = eta2 * h**2
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
-      r2 = sum((x(:, a) - x(:, b))**2)
+      r2 = sum(periodic_image(x(:, a) - x(:, b), per, inv)**2)
       ! (mu_a + mu_b)/(rho_a rho_b) * (X_ab . grad_a W_ab)/(r^2 + eta^2), X_ab . grad W = r^2 F
-      c = morris_pair(nu, h, rho(a), rho(b), r2, f(k))
+      c = morris_pair(nu, eta2_h2, rho(a), rho(b), r2, f(k))
       dvdt(:, a) = dvdt(:, a) + m(b) * c * (v(:, a) - v(:, b))
       dvdt(:, b) = dvdt(:, b) - m(a) * c * (v(:, a) - v(:, b))
     end do
@@ -180,27 +200,31 @@ contains
   !>   \Pi_{ab} = \frac{-\alpha \bar c\, \mu_{ab} + \beta \mu_{ab}^2}{\bar\rho_{ab}},\quad
   !>   \mu_{ab} = \frac{h\, \mathbf{v}_{ab} \cdot X_{ab}}{r_{ab}^2 + 0.01 h^2}$$
   !> for approaching pairs (v_ab . X_ab < 0), zero otherwise.
-  pure subroutine artificial_viscosity(m, rho, c0, alpha, beta, h, x, v, pair_i, pair_j, f, dvdt)
+  pure subroutine artificial_viscosity(m, rho, c0, alpha, beta, h, x, v, pair_i, pair_j, f, dvdt, &
+                                       period)
     real(dp), contiguous, intent(in) :: m(:), rho(:)
     real(dp), intent(in) :: c0, alpha, beta, h  !< sound speed, coefficients, smoothing length
     real(dp), contiguous, intent(in) :: x(:, :), v(:, :)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: f(:)
     real(dp), contiguous, intent(inout) :: dvdt(:, :)
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: k, a, b, d
-    real(dp) :: vx, r2, pi_ab, term
+    real(dp) :: vx, r2, pi_ab, term, per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     do k = 1, size(pair_i)
       a = pair_i(k)
       b = pair_j(k)
       vx = 0.0_dp  ! v_ab . X_ab
       r2 = 0.0_dp  ! |X_ab|^2
+      xab = periodic_image(x(:, a) - x(:, b), per, inv)
       do d = 1, size(x, 1)
-        vx = vx + (v(d, a) - v(d, b)) * (x(d, a) - x(d, b))
-        r2 = r2 + (x(d, a) - x(d, b))**2
+        vx = vx + (v(d, a) - v(d, b)) * xab(d)
+        r2 = r2 + xab(d)**2
       end do
       pi_ab = artificial_viscosity_pair(vx, r2, rho(a), rho(b), c0, alpha, beta, h)
       do d = 1, size(x, 1)
-        term = pi_ab * f(k) * (x(d, a) - x(d, b))
+        term = pi_ab * f(k) * xab(d)
         dvdt(d, a) = dvdt(d, a) - m(b) * term
         dvdt(d, b) = dvdt(d, b) + m(a) * term
       end do
@@ -234,14 +258,14 @@ contains
 
   !> Laminar viscosity of Eq. (14), one pair (Morris, Fox & Zhu 1997): the factor
   !> $$c_{ab} = \nu\, \frac{\rho_a + \rho_b}{\rho_a \rho_b}\,
-  !>   \frac{r_{ab}^2 F_{ab}}{r_{ab}^2 + \eta^2},\quad \eta^2 = 0.01 h^2,$$
+  !>   \frac{r_{ab}^2 F_{ab}}{r_{ab}^2 + \eta^2},\quad \eta^2 = 0.01 h^2\ \text{(by default)},$$
   !> so that a gets $+m_b c_{ab} \mathbf{v}_{ab}$ and b gets $-m_a c_{ab} \mathbf{v}_{ab}$
   !> ($\mu = \rho\nu$; $X_{ab}\cdot\nabla_a W_{ab} = r^2 F_{ab}$).
-  pure elemental real(dp) function morris_pair(nu, h, rho_a, rho_b, r2, f) result(c)
-    real(dp), intent(in) :: nu, h         !< kinematic viscosity, smoothing length
+  pure elemental real(dp) function morris_pair(nu, eta2, rho_a, rho_b, r2, f) result(c)
+    real(dp), intent(in) :: nu, eta2      !< kinematic viscosity; eta^2 (m^2)
     real(dp), intent(in) :: rho_a, rho_b  !< densities of the pair
     real(dp), intent(in) :: r2, f         !< |X_ab|^2 and F_ab
-    c = nu * (rho_a + rho_b) / (rho_a * rho_b) * r2 * f / (r2 + eta_factor * h**2)
+    c = nu * (rho_a + rho_b) / (rho_a * rho_b) * r2 * f / (r2 + eta2)
   end function morris_pair
 
 end module sph_forces

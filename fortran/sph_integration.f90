@@ -9,7 +9,8 @@ module sph_integration
   use sph_status, only: status_ok
   use sph_search, only: pair_store, search_pairs
   use sph_external, only: lennard_jones_candidates
-  use sph_boundaries, only: reflect_planes, plane_depth
+  use sph_boundaries, only: reflect_planes, plane_depth, periodic_image, periodic_factors, &
+                            wrap_periodic
   use sph_momentum, only: fluid_rates, n_switches, n_terms
   implicit none
   private
@@ -246,15 +247,19 @@ contains
     call reflect(walls, x, v, bounces)
   end subroutine predictor_corrector
 
-  !> True when a particle has moved farther than `limit` from where it was listed.
-  pure logical function moved_beyond(x, x_listed, limit) result(moved)
+  !> True when a particle has moved farther than `limit` from where it was listed (in a
+  !> periodic direction, to the nearest image: a particle that came back through the
+  !> opposite side has moved by what it travelled, not by the period).
+  pure logical function moved_beyond(x, x_listed, limit, period) result(moved)
     real(dp), contiguous, intent(in) :: x(:, :), x_listed(:, :)
     real(dp), intent(in) :: limit
-    real(dp) :: largest
+    real(dp), contiguous, intent(in) :: period(:)    !< L per direction (0: not periodic)
+    real(dp) :: largest, per(size(x, 1)), inv(size(x, 1))
     integer :: a
+    call periodic_factors(size(x, 1), per, inv, period)
     largest = 0.0_dp
     do a = 1, size(x, 2)
-      largest = max(largest, sum((x(:, a) - x_listed(:, a))**2))
+      largest = max(largest, sum(periodic_image(x(:, a) - x_listed(:, a), per, inv)**2))
     end do
     moved = .not. largest <= limit**2  ! a NaN position searches again (and fails there)
   end function moved_beyond
@@ -291,7 +296,7 @@ contains
                               drhodt, v_visc, v_half, rho_half, &
                               dt_prev, started, x0, v0, rho0_step, n_steps, t, steps, dt_taken, &
                               dt_limits, dt_range, bounces, pair_steps, n_pairs, penetration, &
-                              stopped, ran, seconds, status)
+                              stopped, ran, seconds, status, period, eta2)
     logical, intent(in) :: use_leapfrog, continuity, grid, fused, check
     real(dp), intent(in) :: r_cut                       !< support radius k*h
     real(dp), intent(in) :: skin                        !< the list holds pairs within r_cut + skin
@@ -325,6 +330,8 @@ contains
     integer, intent(inout) :: ran(n_terms)              !< terms evaluated (or-ed in)
     real(dp), intent(inout) :: seconds(3)               !< search + rates, -, the rest
     integer, intent(out) :: status                      !< from the search or the rates
+    real(dp), contiguous, intent(in) :: period(:)       !< L per direction (0: not periodic)
+    real(dp), intent(in) :: eta2                        !< eta^2/h^2 of the Morris term
     type(pair_store) :: store
     type(planes_t) :: walls
     real(dp), allocatable :: x_listed(:, :)             ! the fluid's positions at the search
@@ -369,6 +376,9 @@ contains
         call predictor_corrector(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), &
                                  rho(:nf), drhodt(:nf), x0, v0, rho0_step, bounces)
       end if
+      ! 2 periodic directions: a fluid particle that left the box comes back through the
+      !   opposite side (the kept pair list stays valid: pairs see the nearest image)
+      call wrap_periodic(period, x(:, :nf))
       steps = steps + 1
       t = t + dt
       dt_taken = dt
@@ -395,15 +405,16 @@ contains
       ! 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
       !   moved more than skin/2 since (a pair then cannot have come closer than r_cut
       !   unseen). The walls never move.
-      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin)) then
-        call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status)
+      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin, period)) then
+        call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status, &
+                          period)
         if (status /= status_ok) return
         x_listed = x(:, :nf)
         listed = .true.
         top = size(store%pair_i)  ! the search may have grown the list
         ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
         call lennard_jones_candidates(x, lj_r0 + skin, store%pair_i(top - store%n_far + 1:), &
-                                      store%pair_j(top - store%n_far + 1:), n_lj)
+                                      store%pair_j(top - store%n_far + 1:), n_lj, period)
       end if
       call system_clock(e1)
       top = size(store%pair_i)  ! allocated by the first search above
@@ -413,7 +424,8 @@ contains
                        store%pair_i(top - store%n_far + 1:top - store%n_far + n_lj), &
                        store%pair_j(top - store%n_far + 1:top - store%n_far + n_lj), &
                        store%w(:store%n_near), &
-                       store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, within, status)
+                       store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, within, status, &
+                       period, eta2)
       call system_clock(e2)
       seconds(1) = seconds(1) + real(e1 - e0, dp) / real(rate, dp)
       seconds(2) = seconds(2) + real(e2 - e1, dp) / real(rate, dp)

@@ -7,6 +7,7 @@
 !> kernel integrate to one over its support in d = 1, 2 or 3 dimensions.
 module sph_kernels
   use sph_kinds, only: dp, pi
+  use sph_boundaries, only: periodic_image, periodic_factors
   implicit none
   private
   public :: lucy_quartic, cubic_spline, new_quartic, quintic_spline, wendland_quintic
@@ -219,7 +220,7 @@ contains
   !> so that $\nabla_a W_{ab} = (X_a - X_b) F_{ab}$ (Eqs. 5-7 and 13).
   !> A pair of coincident particles (r = 0) gets F = 0: the gradient of a
   !> smooth kernel vanishes at the origin.
-  pure subroutine pair_kernels(id, x, h, pair_i, pair_j, w, f)
+  pure subroutine pair_kernels(id, x, h, pair_i, pair_j, w, f, period)
     integer, intent(in) :: id                      !< kernel identifier
     real(dp), contiguous, intent(in) :: x(:, :)    !< positions x(dim, n)
     real(dp), intent(in) :: h                      !< smoothing length
@@ -227,9 +228,11 @@ contains
     integer, contiguous, intent(in) :: pair_j(:)   !< second particle of each pair
     real(dp), contiguous, intent(out) :: w(:)      !< W_ab
     real(dp), contiguous, intent(out) :: f(:)      !< F_ab = (1/r) dW/dr
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer, parameter :: block = 256              ! pairs whose distances are taken together
     integer :: first, last, k, d
-    real(dp) :: alpha, inv_h, r2(block)
+    real(dp) :: alpha, inv_h, r2(block), per(size(x, 1)), inv(size(x, 1))
+    call periodic_factors(size(x, 1), per, inv, period)
     alpha = kernel_alpha(id, size(x, 1), h)
     inv_h = 1.0_dp / h
     do first = 1, size(pair_i), block
@@ -237,7 +240,8 @@ contains
       do k = first, last
         r2(k - first + 1) = 0.0_dp  ! |X_a - X_b|^2
         do d = 1, size(x, 1)
-          r2(k - first + 1) = r2(k - first + 1) + (x(d, pair_i(k)) - x(d, pair_j(k)))**2
+          r2(k - first + 1) = r2(k - first + 1) + &
+            periodic_image(x(d, pair_i(k)) - x(d, pair_j(k)), per(d), inv(d))**2
         end do
       end do
       call block_kernels(id, alpha, inv_h, r2(:last - first + 1), w(first:last), f(first:last))

@@ -28,7 +28,8 @@ module sph_momentum
   use sph_density, only: summation_density, shepard_density, continuity_rate, &
                          density_diffusion_rate, continuity_pair, density_diffusion_pair, &
                          hydrostatic_density_difference
-  use sph_boundaries, only: adami_wall_state, wall_pressure_pair, wall_state
+  use sph_boundaries, only: adami_wall_state, wall_pressure_pair, wall_state, periodic_image, &
+                            periodic_factors
   use sph_forces, only: pressure_acceleration, cspm_gradient_matrices, &
                         pressure_acceleration_cspm, artificial_viscosity, morris_viscosity, &
                         pressure_pair, artificial_viscosity_pair, morris_pair, apply_cspm
@@ -83,7 +84,7 @@ contains
   subroutine fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
                               g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
                               x, v, m, rho, p, pair_i, pair_j, lj_i, lj_j, w, f, dvdt, drhodt, &
-                              v_visc, ran, n_within, status)
+                              v_visc, ran, n_within, status, period, eta2)
     logical, intent(in) :: fused                      !< one pass (true) or one loop per term
     logical, intent(in) :: switch(n_switches)         !< sw_summation ... sw_momentum
     integer, intent(in) :: kernel_id                  !< sph_kernels identifier
@@ -107,6 +108,8 @@ contains
     integer, intent(out) :: ran(n_terms)                      !< 1 for each term evaluated
     integer, intent(out) :: n_within                          !< SPH pairs within the support
     integer, intent(out) :: status                            !< status_no_memory, or ok
+    real(dp), contiguous, intent(in) :: period(:)             !< L per direction (0: not periodic)
+    real(dp), intent(in) :: eta2                              !< eta^2/h^2 of the Morris term
     real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
     real(dp), allocatable :: fresh(:), l_mat(:, :, :), c2(:)
     logical :: continuity, surface
@@ -138,7 +141,7 @@ contains
     !   the fused pass where summation density or CSPM needs the values first
     if (.not. fused .or. (switch(sw_mass) .and. switch(sw_summation)) .or. &
         (surface .and. switch(sw_cspm))) then
-      call pair_kernels(kernel_id, x, h, pair_i, pair_j, w, f)
+      call pair_kernels(kernel_id, x, h, pair_i, pair_j, w, f, period)
       ran(1) = 2
     end if
     ! 6 mass conservation by summation (Eq. 4): the density step 4 reads
@@ -166,10 +169,10 @@ contains
     if (switch(sw_walls)) then
       if (fused) then
         call fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, switch(sw_no_slip), &
-                              volume, x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+                              volume, x, v, rho, p, m, pair_i, pair_j, v_visc, status, period)
       else
         call adami_wall_state(n_fluid, rho0, b, gamma, g, switch(sw_no_slip), volume, x, v, &
-                              rho, p, m, pair_i, pair_j, w, v_visc, status)
+                              rho, p, m, pair_i, pair_j, w, v_visc, status, period)
       end if
       if (status /= status_ok) return
       ran(5) = 1
@@ -187,7 +190,7 @@ contains
     end if
     ! 7 the CSPM matrices, before the pressure term that they correct
     if (surface .and. switch(sw_cspm)) then
-      call cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status)
+      call cspm_gradient_matrices(m, rho, x, pair_i, pair_j, f, l_mat, status, period)
       if (status /= status_ok) return
       ran(9) = 1
     end if
@@ -195,29 +198,30 @@ contains
     if (fused) then
       call fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, av_beta, &
                       nu, delta, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, acc_c, &
-                      acc_d, acc_p, acc_av, acc_mv, n_within, status)
+                      acc_d, acc_p, acc_av, acc_mv, n_within, status, period, eta2 * h**2)
       if (status /= status_ok) return
     else
       ! a pair of a list kept with a skin beyond the support has W = F = 0 and adds zeros
       n_within = count(w /= 0.0_dp .or. f /= 0.0_dp)
-      if (continuity) call continuity_rate(m, x, v, pair_i, pair_j, f, acc_c)
+      if (continuity) call continuity_rate(m, x, v, pair_i, pair_j, f, acc_c, period)
       if (continuity .and. switch(sw_diffusion)) then
         call density_diffusion_rate(n_fluid, delta, h, c0, rho0, b, gamma, g, &
                                     switch(sw_hydrostatic), m, rho, x, pair_i, pair_j, f, &
-                                    acc_d, status, c2)
+                                    acc_d, status, c2, period)
         if (status /= status_ok) return
       end if
       if (surface .and. switch(sw_cspm)) then
-        call pressure_acceleration_cspm(m, rho, p, x, pair_i, pair_j, f, l_mat, acc_p, status)
+        call pressure_acceleration_cspm(m, rho, p, x, pair_i, pair_j, f, l_mat, acc_p, status, &
+                                        period)
       else if (surface) then
-        call pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, acc_p, status)
+        call pressure_acceleration(m, rho, p, x, pair_i, pair_j, f, acc_p, status, period)
       end if
       if (status /= status_ok) return
       if (surface .and. switch(sw_artificial)) &
         call artificial_viscosity(m, rho, c0, av_alpha, av_beta, h, x, v, pair_i, pair_j, f, &
-                                  acc_av)
+                                  acc_av, period)
       if (surface .and. switch(sw_morris)) &
-        call morris_viscosity(m, rho, nu, h, x, v_visc, pair_i, pair_j, f, acc_mv)
+        call morris_viscosity(m, rho, nu, h, x, v_visc, pair_i, pair_j, f, acc_mv, period, eta2)
     end if
     if (continuity) then
       ran(6) = 1
@@ -232,7 +236,7 @@ contains
     if (surface .and. switch(sw_morris)) ran(12) = 1
     ! 8 external forces and 10 the momentum balance
     call momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, x, &
-                          lj_i, lj_j, dvdt)
+                          lj_i, lj_j, dvdt, period)
     if (switch(sw_gravity)) ran(13) = 1
     if (size(lj_i) > 0) ran(14) = 1
     if (switch(sw_momentum)) ran(15) = 1
@@ -246,7 +250,7 @@ contains
   subroutine fluid_evaluate(grid, r_cut, n_searched, n_sph, fused, switch, kernel_id, &
                                  n_fluid, h, c0, rho0, b, gamma, g, g_body, av_alpha, av_beta, &
                                  nu, delta, volume, w_self, lj_d, lj_r0, x, v, m, rho, p, dvdt, &
-                                 drhodt, v_visc, ran, n_pairs, n_lj, status)
+                                 drhodt, v_visc, ran, n_pairs, n_lj, status, period, eta2)
     logical, intent(in) :: grid                       !< grid search (else direct)
     real(dp), intent(in) :: r_cut                     !< support radius k*h
     integer, intent(in) :: n_searched, n_sph          !< particles searched; SPH ones
@@ -258,12 +262,14 @@ contains
     real(dp), contiguous, intent(inout) :: m(:), rho(:), p(:)
     real(dp), contiguous, intent(out) :: dvdt(:, :), drhodt(:), v_visc(:, :)
     integer, intent(out) :: ran(n_terms), n_pairs, n_lj, status
+    real(dp), contiguous, intent(in) :: period(:)     !< L per direction (0: not periodic)
+    real(dp), intent(in) :: eta2                      !< eta^2/h^2 of the Morris term
     type(pair_store) :: store
     integer :: top
     ran = 0
     n_pairs = 0
     n_lj = 0
-    call search_pairs(store, grid, x(:, :n_searched), r_cut, n_fluid, n_sph, status)
+    call search_pairs(store, grid, x(:, :n_searched), r_cut, n_fluid, n_sph, status, period)
     if (status /= status_ok) return
     top = size(store%pair_i)
     call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
@@ -271,7 +277,7 @@ contains
                      p, store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
                      store%pair_i(top - store%n_far + 1:), store%pair_j(top - store%n_far + 1:), &
                      store%w(:store%n_near), store%f(:store%n_near), dvdt, drhodt, v_visc, ran, &
-                     n_pairs, status)
+                     n_pairs, status, period, eta2)
     n_lj = store%n_far
   end subroutine fluid_evaluate
 
@@ -285,7 +291,7 @@ contains
   !> (sph_external::add_gravity) and the Lennard-Jones repulsion (sph_external::lennard_jones).
   !> A term whose switch is off adds nothing; with routines.momentum_equation off dv/dt = 0.
   pure subroutine momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, &
-                                   x, lj_i, lj_j, dvdt)
+                                   x, lj_i, lj_j, dvdt, period)
     logical, intent(in) :: switch(n_switches)          !< the switches of fluid_rates
     integer, intent(in) :: n_fluid                     !< particles 1..n_fluid are fluid
     real(dp), contiguous, intent(in) :: acc_p(:, :)    !< pressure term (Eq. 6 or CSPM)
@@ -296,6 +302,7 @@ contains
     real(dp), contiguous, intent(in) :: x(:, :)        !< positions
     integer, contiguous, intent(in) :: lj_i(:), lj_j(:) !< fluid-contour pairs
     real(dp), contiguous, intent(out) :: dvdt(:, :)    !< dv/dt
+    real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: a
     dvdt = 0.0_dp
     if (.not. switch(sw_momentum)) return
@@ -307,7 +314,7 @@ contains
       end do
     end if
     if (switch(sw_gravity)) call add_gravity(g_body, dvdt(:, 1:n_fluid))
-    if (size(lj_i) > 0) call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt)
+    if (size(lj_i) > 0) call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt, period)
   end subroutine momentum_balance
 
   !> Step 2 in the fused form: the same sums as sph_boundaries::adami_wall_state, over
@@ -315,7 +322,7 @@ contains
   !> threads each takes a contiguous run of the pairs into its own sums, added in the
   !> order of the threads (as in fused_pass).
   subroutine fused_wall_state(kernel_id, n_fluid, h, rho0, b, gamma, g, no_slip, volume, &
-                              x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+                              x, v, rho, p, m, pair_i, pair_j, v_visc, status, period)
     integer, intent(in) :: kernel_id, n_fluid
     real(dp), intent(in) :: h, rho0, b, gamma, volume
     real(dp), contiguous, intent(in) :: g(:)
@@ -325,11 +332,13 @@ contains
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(out) :: v_visc(:, :)
     integer, intent(out) :: status
+    real(dp), contiguous, intent(in) :: period(:)     !< L per direction (0: not periodic)
     real(dp), allocatable :: sum_w(:), sum_p(:), w_t(:, :), p_t(:, :), v_t(:, :, :)
-    real(dp) :: alpha, inv_h, r2_support
+    real(dp) :: alpha, inv_h, r2_support, per(size(x, 1)), inv(size(x, 1))
     integer :: n, dim, nt, t, k, wl, first, last
     n = size(x, 2)
     dim = size(x, 1)
+    call periodic_factors(dim, per, inv, period)
     nt = 1
     !$ nt = omp_get_max_threads()
     if (size(pair_i) < 4 * block_size) nt = 1
@@ -372,7 +381,7 @@ contains
       !$omp end do
       !$omp end parallel
     end if
-    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, rho, p, m, v_visc)
+    call wall_state(n_fluid, rho0, b, gamma, no_slip, volume, sum_w, sum_p, v, rho, p, m, v_visc)
 
   contains
 
@@ -382,7 +391,7 @@ contains
       integer, intent(in) :: first, last
       real(dp), intent(inout) :: s_w(:), s_p(:), s_v(:, :)
       integer, intent(in), optional :: offset
-      real(dp) :: r2, wk, fk, g_dot_x
+      real(dp) :: r2, wk, fk, g_dot_x, xwf(size(x, 1))
       integer :: k, d, fl, wl, o
       o = 0
       if (present(offset)) o = offset
@@ -390,15 +399,16 @@ contains
         fl = pair_i(k)  ! pair_i < pair_j: the fluid particle of a fluid-wall pair
         wl = pair_j(k)
         if (fl > n_fluid .or. wl <= n_fluid) cycle
+        xwf = periodic_image(x(:, wl) - x(:, fl), per, inv)
         r2 = 0.0_dp
         do d = 1, dim
-          r2 = r2 + (x(d, fl) - x(d, wl))**2
+          r2 = r2 + xwf(d)**2
         end do
         if (.not. r2 < r2_support) cycle  ! beyond the support (a list kept with a skin): W = 0
         call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
         g_dot_x = 0.0_dp  ! g . X_wf
         do d = 1, dim
-          g_dot_x = g_dot_x + g(d) * (x(d, wl) - x(d, fl))
+          g_dot_x = g_dot_x + g(d) * xwf(d)
           s_v(d, wl - o) = s_v(d, wl - o) - v(d, fl) * wk
         end do
         s_w(wl - o) = s_w(wl - o) + wk
@@ -419,7 +429,8 @@ contains
   !> computed once, before the pass, into one table with a column per particle.
   subroutine fused_pass(kernel_id, n_fluid, switch, h, c0, rho0, b, gamma, g, av_alpha, &
                         av_beta, nu, delta, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, &
-                        acc_c, acc_d, acc_p, acc_av, acc_mv, n_within, status)
+                        acc_c, acc_d, acc_p, acc_av, acc_mv, n_within, status, period, &
+                        eta2_h2)
     integer, intent(in) :: kernel_id, n_fluid
     logical, intent(in) :: switch(n_switches)
     real(dp), intent(in) :: h, c0, rho0, b, gamma, av_alpha, av_beta, nu, delta
@@ -431,13 +442,15 @@ contains
     real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)
     integer, intent(out) :: n_within                  !< pairs within the kernel's support
     integer, intent(out) :: status
+    real(dp), contiguous, intent(in) :: period(:)     !< L per direction (0: not periodic)
+    real(dp), intent(in) :: eta2_h2                   !< eta^2 of the Morris term, m^2
     real(dp), allocatable :: grad_p(:, :)
     real(dp), allocatable :: c_t(:, :), d_t(:, :)                  ! per thread (last index)
     real(dp), allocatable :: p_t(:, :, :), av_t(:, :, :), mv_t(:, :, :), g_t(:, :, :)
     real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
-    real(dp) :: alpha, inv_h, coeff, r2_support, g3(3)
+    real(dp) :: alpha, inv_h, coeff, r2_support, g3(3), per3(3), inv3(3)
     integer :: dim, n, first, nt, t, k, a
-    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv
+    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv, periodic
     dim = size(x, 1)
     n = size(x, 2)
     do_c = switch(sw_mass) .and. .not. switch(sw_summation)
@@ -460,6 +473,8 @@ contains
     ! m, rho, P/rho^2, m/rho, c^2
     g3 = 0.0_dp
     g3(1:dim) = g
+    call periodic_factors(3, per3, inv3, period)  ! 0 beyond dim: a third component of 0 stays 0
+    periodic = any(per3 > 0.0_dp)
     allocate (q(i_c2, n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
@@ -552,6 +567,9 @@ contains
         term = 0.0_dp ! g . X_ab
         do d = 1, 3
           xab(d) = q(d, a) - q(d, bb)
+        end do
+        if (periodic) xab = periodic_image(xab, per3, inv3)
+        do d = 1, 3
           r2 = r2 + xab(d)**2
         end do
         do d = 1, 3
@@ -596,6 +614,7 @@ contains
         do d = 1, 3
           xab(d) = q(d, a) - q(d, bb)
         end do
+        if (periodic) xab = periodic_image(xab, per3, inv3)
         if (do_c) then                                   ! Eq. (9)
           term = continuity_pair(vxb(kb), fk)
           acc_c(a) = acc_c(a) + q(i_m, bb) * term
@@ -627,7 +646,7 @@ contains
           end do
         end if
         if (do_mv) then                                  ! laminar viscosity, Eq. (14)
-          cm = morris_pair(nu, h, ra(kb), rb(kb), r2, fk)
+          cm = morris_pair(nu, eta2_h2, ra(kb), rb(kb), r2, fk)
           acc_mv(:, a) = acc_mv(:, a) + q(i_m, bb) * cm * (v_visc(:, a) - v_visc(:, bb))
           acc_mv(:, bb) = acc_mv(:, bb) - q(i_m, a) * cm * (v_visc(:, a) - v_visc(:, bb))
         end if

@@ -6,12 +6,16 @@
 !> particles beyond n_active (two fixed wall particles) are left out. The caller sizes the pair list;
 !> when it is too small the routines go on counting without writing, return
 !> `status_overflow` and the number of pairs that a list must hold.
+!> With `period`, a direction of period L > 0 is periodic: a pair is within r_cut
+!> through its nearest image (sph_boundaries::periodic_image), and the box must be at
+!> least 3 r_cut long in that direction (status_bad_argument otherwise).
 module sph_search
   use, intrinsic :: iso_fortran_env, only: int64
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp
   use sph_status, only: status_ok, status_overflow, status_bad_argument, status_no_memory, &
                         allocation_status
+  use sph_boundaries, only: periodic_image, periodic_factors
   implicit none
   private
   public :: direct_search, grid_search, neighbour_lists, split_pairs, search_pairs
@@ -35,7 +39,7 @@ contains
   !> of particles is tested, O(N^2) distance evaluations:
   !> $(a, b) \in \mathcal{P} \iff |X_a - X_b|^2 < r_{cut}^2$.
   pure subroutine direct_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, n_split, &
-                                n_far)
+                                n_far, period)
     real(dp), intent(in) :: x(:, :)        !< positions x(dim, n)
     real(dp), intent(in) :: r_cut          !< support radius k*h
     integer, intent(out) :: pair_i(:)      !< first particle of each pair
@@ -45,16 +49,22 @@ contains
     integer, intent(in), optional :: n_active  !< pairs need a particle <= n_active (default: all)
     integer, intent(in), optional :: n_split   !< pairs beyond it at the end (grid_search)
     integer, intent(out), optional :: n_far    !< pairs written at the end
+    real(dp), intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: a, b, n, n_act, split, capacity, slot
     integer(int64) :: counted, far
-    real(dp) :: r2_cut
+    real(dp) :: r2_cut, per(size(x, 1)), inv(size(x, 1))
 
     n = size(x, 2)
+    call periodic_factors(size(x, 1), per, inv, period)
     n_pairs = 0
     if (present(n_far)) n_far = 0
     status = status_ok
     if (.not. (r_cut > 0.0_dp .and. r_cut <= huge(r_cut)) .or. .not. all(ieee_is_finite(x))) then
       status = status_bad_argument  ! a NaN or an infinity: no cell, no distance means anything
+      return
+    end if
+    if (any(per > 0.0_dp .and. per < 3.0_dp * r_cut)) then
+      status = status_bad_argument  ! a periodic box shorter than 3 r_cut (grid_search's rule)
       return
     end if
     r2_cut = r_cut**2
@@ -67,7 +77,7 @@ contains
     far = 0
     do a = 1, n_act
       do b = a + 1, n
-        if (sum((x(:, a) - x(:, b))**2) < r2_cut) then
+        if (sum(periodic_image(x(:, a) - x(:, b), per, inv)**2) < r2_cut) then
           if (counted + far < capacity) then
             slot = int(merge(capacity - far, counted + 1, b > split))
             pair_i(slot) = a
@@ -118,8 +128,12 @@ contains
   !> With `n_split`, a pair that reaches beyond particle n_split (a fluid particle
   !> with a type I contour particle) is written from the end of the list instead:
   !> the last `n_far` entries, so that the two kinds of pair come apart in one pass.
+  !> In a periodic direction (period L) the cells tile [0, L) exactly, nc = floor(L / r_cut)
+  !> of them (at least 3, so that a cell's two neighbours are distinct cells), a particle's
+  !> cell is that of its position wrapped into [0, L), the cells of either end are
+  !> neighbours, and distances are taken between nearest images.
   pure subroutine grid_search(x, r_cut, pair_i, pair_j, n_pairs, status, n_active, n_split, &
-                              n_far)
+                              n_far, period)
     real(dp), intent(in) :: x(:, :)        !< positions x(dim, n)
     real(dp), intent(in) :: r_cut          !< support radius k*h
     integer, intent(out) :: pair_i(:)      !< first particle of each pair
@@ -129,14 +143,16 @@ contains
     integer, intent(in), optional :: n_active  !< pairs need a particle <= n_active (default: all)
     integer, intent(in), optional :: n_split   !< pairs beyond it at the end (default: none)
     integer, intent(out), optional :: n_far    !< pairs written at the end
+    real(dp), intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: dim, n, d, a, b, p, q, c, c2, ierr, n_act, capacity, q_end, split, n_in, slot
     integer :: nc(3), ic(3), jc(3), reach(3), ox, oy, oz
     integer(int64) :: counted, far
     real(dp) :: cells
     integer, allocatable :: cell_of(:), first(:), first_fixed(:), order(:)
     real(dp), allocatable :: xs(:, :)
-    real(dp) :: x_min(3), x_max(3), lo(3), hi(3), cell_size, r2_cut
-    logical :: close, beyond
+    real(dp) :: x_min(3), x_max(3), lo(3), hi(3), cell_size, r2_cut, size_of(3), xd(3)
+    real(dp) :: per(3), inv(3)
+    logical :: close, beyond, periodic, wraps(3)
     integer, parameter :: max_cells = 50000000
 
     dim = size(x, 1)
@@ -162,12 +178,25 @@ contains
     ! Cells a hair larger than r_cut, so that rounding in the cell index can
     ! never put two particles closer than r_cut two cells apart.
     cell_size = r_cut * (1.0_dp + 1.0e-9_dp)
+    call periodic_factors(3, per, inv, period)
+    per(dim + 1:) = 0.0_dp
+    inv(dim + 1:) = 0.0_dp
+    wraps = per > 0.0_dp
+    periodic = any(wraps)
+    if (any(wraps .and. per < 3.0_dp * cell_size)) then
+      status = status_bad_argument         ! a periodic box shorter than 3 cells
+      return
+    end if
     ! the box of the active particles, widened by r_cut: what a fixed one must be in
     lo = 0.0_dp
     hi = 0.0_dp
     do d = 1, dim
       lo(d) = minval(x(d, :n_act)) - cell_size
       hi(d) = maxval(x(d, :n_act)) + cell_size
+      if (wraps(d)) then                   ! every position has an image within reach
+        lo(d) = -huge(1.0_dp)
+        hi(d) = huge(1.0_dp)
+      end if
     end do
     allocate (cell_of(n), order(n), stat=ierr)
     if (ierr /= 0) then
@@ -192,8 +221,15 @@ contains
     nc = 1
     reach = 0                              ! neighbouring cells only along the dim axes
     cells = 1.0_dp
+    size_of = cell_size
     do d = 1, dim                          ! counted in real arithmetic: no integer overflow
-      cells = cells * ((x_max(d) - x_min(d)) / cell_size + 1.0_dp)
+      if (wraps(d)) then                   ! whole cells across the period, none shorter
+        x_min(d) = 0.0_dp
+        x_max(d) = per(d)
+        cells = cells * real(floor(per(d) / cell_size), dp)
+      else
+        cells = cells * ((x_max(d) - x_min(d)) / cell_size + 1.0_dp)
+      end if
       reach(d) = 1
     end do
     if (.not. (cells <= real(max_cells, dp))) then
@@ -201,7 +237,12 @@ contains
       return
     end if
     do d = 1, dim
-      nc(d) = int((x_max(d) - x_min(d)) / cell_size) + 1
+      if (wraps(d)) then
+        nc(d) = floor(per(d) / cell_size)
+        size_of(d) = per(d) / real(nc(d), dp)
+      else
+        nc(d) = int((x_max(d) - x_min(d)) / cell_size) + 1
+      end if
     end do
 
     allocate (first(nc(1) * nc(2) * nc(3) + 1), stat=ierr)
@@ -218,7 +259,9 @@ contains
       if (cell_of(a) == 0) cycle
       ic = 0
       do d = 1, dim
-        ic(d) = min(int((x(d, a) - x_min(d)) / cell_size), nc(d) - 1)
+        xd(d) = x(d, a) - x_min(d)
+        if (wraps(d)) xd(d) = modulo(x(d, a), per(d))  ! the image inside [0, L)
+        ic(d) = max(0, min(int(xd(d) / size_of(d)), nc(d) - 1))
       end do
       cell_of(a) = 1 + ic(1) + nc(1) * (ic(2) + nc(2) * ic(3))
       first(cell_of(a) + 1) = first(cell_of(a) + 1) + 1
@@ -257,6 +300,7 @@ contains
         do oy = -reach(2), reach(2)
           do ox = -reach(1), reach(1)
             jc = ic + [ox, oy, oz]
+            where (wraps) jc = modulo(jc, nc)    ! the cells of either end are neighbours
             if (any(jc < 0) .or. any(jc >= nc)) cycle
             c2 = 1 + jc(1) + nc(1) * (jc(2) + nc(2) * jc(3))
             if (c2 < c) cycle
@@ -270,7 +314,9 @@ contains
                 ! counted only when |X_a - X_b| < r_cut: no branch on the
                 ! distance for the processor to mispredict. A pair beyond
                 ! n_split goes to the free place at the end.
-                close = sum((xs(1:3, p) - xs(1:3, q))**2) < r2_cut
+                xd = xs(1:3, p) - xs(1:3, q)
+                if (periodic) xd = periodic_image(xd, per, inv)
+                close = sum(xd**2) < r2_cut
                 beyond = max(a, b) > split
                 if (counted + far < capacity) then
                   slot = int(merge(capacity - far, counted + 1, beyond))
@@ -384,22 +430,23 @@ contains
   !> particles 1 .. size(x, 2), pairs of two particles beyond n_active left out and those
   !> reaching beyond n_split written apart (see grid_search). When the list is too small
   !> it is made a quarter larger than the search needs and the search is run again.
-  pure subroutine search_pairs(store, grid, x, r_cut, n_active, n_split, status)
+  pure subroutine search_pairs(store, grid, x, r_cut, n_active, n_split, status, period)
     type(pair_store), intent(inout) :: store  !< the list, grown when needed
     logical, intent(in) :: grid               !< the grid search (else the direct one)
     real(dp), intent(in) :: x(:, :)           !< positions (dim, n)
     real(dp), intent(in) :: r_cut             !< support radius k*h
     integer, intent(in) :: n_active, n_split  !< see grid_search
     integer, intent(out) :: status            !< status_ok, bad argument or no memory
+    real(dp), intent(in), optional :: period(:)  !< L per direction (0: not periodic)
     integer :: attempt, needed, ierr
     if (.not. allocated(store%pair_i)) call grow(store, 16 * size(x, 2), status)
     do attempt = 1, 2
       if (grid) then
         call grid_search(x, r_cut, store%pair_i, store%pair_j, needed, status, n_active, &
-                         n_split, store%n_far)
+                         n_split, store%n_far, period)
       else
         call direct_search(x, r_cut, store%pair_i, store%pair_j, needed, status, n_active, &
-                           n_split, store%n_far)
+                           n_split, store%n_far, period)
       end if
       if (status /= status_overflow) exit
       call grow(store, needed + needed / 4 + 64, ierr)

@@ -212,17 +212,23 @@ class SnapshotWriter:
 FRAME_KEYS = ("t", "x", "p", "speed")
 """What a frame of Fig. 14 holds: its time, every position, the fluid's pressure and speed."""
 
+FRAME_EXTRA_KEYS = ("vx",)
+"""What a problem's frame may hold besides (a channel: the fluid's velocity along the flow)."""
+
 
 def frame_arrays(frames: list[dict[str, Any]]) -> dict[str, Any]:
     """Frames as the flat arrays of an npz file (``frame<i>_<key>``, ``n_frames``)."""
     return {"n_frames": len(frames),
-            **{f"frame{i}_{k}": fr[k] for i, fr in enumerate(frames) for k in FRAME_KEYS}}
+            **{f"frame{i}_{k}": fr[k] for i, fr in enumerate(frames)
+               for k in (*FRAME_KEYS, *FRAME_EXTRA_KEYS) if k in fr}}
 
 
 def frames_from(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     """The frames that :func:`frame_arrays` flattened, back from an npz file."""
     return [{k: (float(data[f"frame{i}_{k}"]) if k == "t" else np.array(data[f"frame{i}_{k}"]))
-             for k in FRAME_KEYS} for i in range(int(data["n_frames"]))]
+             for k in (*FRAME_KEYS, *FRAME_EXTRA_KEYS)
+             if k in FRAME_KEYS or f"frame{i}_{k}" in data}
+            for i in range(int(data["n_frames"]))]
 
 
 def read_summary(out_dir: str | Path) -> dict[str, Any]:

@@ -17,7 +17,13 @@ from matplotlib.figure import Figure
 
 from ._fortran import KIND_REAL, KIND_VIRTUAL_II
 from .kernels import KERNEL_TITLES
-from .reference import load_points, ritter_front, stop_rule_floor
+from .reference import (
+    channel_steady_speed,
+    channel_velocity,
+    load_points,
+    ritter_front,
+    stop_rule_floor,
+)
 
 
 def subplots(nrows: int = 1, ncols: int = 1, **kw: Any) -> tuple[Figure, Any]:
@@ -497,3 +503,41 @@ def plot_compare_dam_break(results: Sequence[tuple[str, Any]], path: str | Path 
     axes[-1].set_xlim(0, 3.5)
     axes[-1].legend(fontsize=7)
     return _compare_done(fig, results, path)
+
+
+def plot_channel_profiles(result: Any, path: str | Path | None) -> Any:
+    """A channel's velocity profiles: v_x / v0 of every fluid particle against y / L at each
+    compared time (dots), over the start-up series at that time (lines); beside it, the
+    error |v_x - v_series| / v0 of each particle at those times."""
+    case, frames = result.case, [f for f in result.frames if "vx" in f]
+    geo, phys = case.geometry, case.physics
+    v0 = channel_steady_speed(geo.width, phys.viscosity, phys.body_force, phys.wall_speed)
+    fig, (ax, ax_err) = subplots(1, 2, figsize=(10.5, 4.4))
+    y_line = np.linspace(0.0, geo.width, 201)
+    colours = [f"C{k % 10}" for k in range(len(frames))]
+    for fr, colour in zip(frames, colours, strict=True):
+        nf = fr["vx"].size
+        y = fr["x"][:nf, 1]
+        exact = channel_velocity(y_line, fr["t"], geo.width, phys.viscosity, phys.body_force,
+                                 phys.wall_speed)
+        ax.plot(exact / v0, y_line / geo.width, color=colour, lw=1.0,
+                label=f"t = {fr['t']:g} s")
+        ax.plot(fr["vx"] / v0, y / geo.width, ".", color=colour, ms=3)
+        err = np.abs(fr["vx"] - channel_velocity(y, fr["t"], geo.width, phys.viscosity,
+                                                 phys.body_force, phys.wall_speed)) / v0
+        ax_err.semilogx(np.maximum(err, 1e-8), y / geo.width, ".", color=colour, ms=3,
+                        label=f"t = {fr['t']:g} s: largest {100 * err.max():.2f} %")
+    ax.set_xlabel("v_x / v0 (dots: particles; lines: series)")
+    ax.set_ylabel("y / L")
+    ax.set_ylim(0, 1)
+    ax.set_title(f"{case.name}: {geo.particles_across} particles across, Re = "
+                 f"{v0 * geo.width / phys.viscosity:.3g}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=8)
+    ax_err.set_xlabel("|v_x - v_series| / v0 (floored at 1e-8)")
+    ax_err.set_ylabel("y / L")
+    ax_err.set_ylim(0, 1)
+    ax_err.set_title("error of each particle at the compared times", fontsize=10)
+    ax_err.grid(True, alpha=0.3)
+    ax_err.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=7)
+    return save_figure(fig, path)

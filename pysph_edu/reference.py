@@ -381,3 +381,49 @@ def dam_break_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
     figures["height_raw"] = thin(np.column_stack([hist["t"], hist["height"]]))
     figures["kinetic_energy_raw"] = thin(np.column_stack([hist["t"], hist["kinetic_energy"]]))
     return figures
+
+
+def channel_velocity(y: ArrayLike, t: float, width: float, nu: float, force: float,
+                     wall_speed: float, terms: int = 4000) -> NDArray:
+    """The start-up flow from rest between walls at y = 0 (at rest) and y = L (moving at V
+    from t = 0), driven by a body force F along x: the sum of the series of Morris, Fox &
+    Zhu (1997), Eqs. (21) and (22),
+
+        v_x = F/(2 nu) y (L - y) - sum_n 4 F L^2 / (nu pi^3 k^3) sin(k pi y/L) E(k)
+              + V y / L + sum_n 2 V (-1)^n / (n pi) sin(n pi y/L) E(n),
+        E(k) = exp(-k^2 pi^2 nu t / L^2)
+
+    with k = 2n + 1 (n = 0, 1, ...) in the first sum and n = 1, 2, ... in the second.
+    (Eq. 21 is printed with the steady part as F/(2 nu) y (y - L), a flow against the
+    force: the signs here are those of a force along +x.) At t = 0 both sums cancel their
+    steady parts (the sine series of y (L - y) and of y / L): the flow is 0 there. Later
+    the terms are summed while exp(-k^2 pi^2 nu t / L^2) > e^-40 (at most ``terms``: enough
+    at t >= 1e-6 L^2 / nu); the rest add less than 1e-17 v0.
+    """
+    y = np.asarray(y, dtype=float)
+    flat = y.reshape(-1)
+    eta = flat[:, None] / width
+    decay = nu * t / width**2
+    out = np.zeros(flat.size)
+    if not t > 0:
+        return out.reshape(y.shape)
+    terms = int(min(terms, math.ceil(math.sqrt(40.0 / (math.pi**2 * decay))) + 2))
+    if force != 0.0:
+        k = 2.0 * np.arange(terms) + 1.0
+        out += force / (2.0 * nu) * flat * (width - flat)
+        out -= (4.0 * force * width**2 / (nu * np.pi**3)) * (
+            np.sin(np.pi * k * eta) * (np.exp(-(k * np.pi) ** 2 * decay) / k**3)).sum(axis=1)
+    if wall_speed != 0.0:
+        n = np.arange(1, terms + 1, dtype=float)
+        out += wall_speed * flat / width
+        out += (2.0 * wall_speed / np.pi) * (
+            np.sin(np.pi * n * eta) * ((-1.0) ** n * np.exp(-(n * np.pi) ** 2 * decay) / n)
+        ).sum(axis=1)
+    return out.reshape(y.shape)
+
+
+def channel_steady_speed(width: float, nu: float, force: float, wall_speed: float) -> float:
+    """v0: the largest |v_x| of the steady profile F/(2 nu) y (L - y) + V y / L, which is
+    F L^2 / (8 nu) with the force alone and |V| with the wall alone."""
+    y = np.linspace(0.0, width, 2001)
+    return float(np.abs(force / (2.0 * nu) * y * (width - y) + wall_speed * y / width).max())

@@ -79,10 +79,14 @@ class PairBuffer:
 def pair_list(
     x: NDArray, r_cut: float, method: str, capacity: int | None = None,
     n_active: int | None = None, buffer: PairBuffer | None = None,
+    period: NDArray | None = None,
 ) -> tuple[NDArray, NDArray]:
     """The search as Fortran wants it: 1-based int32 pair arrays.
 
     With ``n_active``, pairs of two particles beyond the first n_active are left out.
+    With ``period`` (one length per direction, 0 where it is not periodic), the box
+    [0, L) of a direction with L > 0 is periodic: pairs are found through the nearest
+    image, across the seam (the box must be at least 3 r_cut long).
     With ``buffer``, the list is written into it (grown by a quarter more than
     needed when it overflows) and the arrays returned are views of it, valid
     until the next search into the same buffer.
@@ -98,10 +102,17 @@ def pair_list(
     buf = PairBuffer(capacity if capacity is not None else max(16, 8 * n * dim)) \
         if own else buffer
     active = n if n_active is None else int(n_active)
+    box = np.zeros(dim) if period is None else np.asarray(period, dtype=float)
+    if box.shape != (dim,) or not (np.all(np.isfinite(box)) and np.all(box >= 0)):
+        raise ValueError(f"period must be {dim} lengths >= 0 (0: not periodic), got {period!r}")
+    if np.any((box > 0) & (box < 3 * r_cut)):
+        raise ValueError(f"a periodic box of {box.tolist()} is shorter than 3 r_cut = "
+                         f"{3 * r_cut:g}: a particle would meet two images of another")
     for _ in range(2):
         search = core.grid_search if method == "grid" else core.direct_search
         buf.pair_i, buf.pair_j, n_pairs, status = search(
-            x=x.T, r_cut=float(r_cut), n_active=active, pair_i=buf.pair_i, pair_j=buf.pair_j)
+            x=x.T, r_cut=float(r_cut), n_active=active, pair_i=buf.pair_i, pair_j=buf.pair_j,
+            period=box)
         if status == STATUS_OVERFLOW:
             # the routine counted how many it needs: exactly that for a one-off list,
             # a quarter more for one that a time loop keeps

@@ -63,8 +63,8 @@ def test_cases_are_the_ones_that_really_call_a_routine() -> None:
     # the searches write the contour's pairs apart themselves: no case splits a list after
     assert explain.cases_using(by_name["split_pairs"]) == []
     assert explain.uses(load_case("still_tank_eos", {"boundary": "type1"}))["lennard_jones"]
-    assert explain.cases_using(by_name["wall_state"]) == ["dam_break", "still_tank",
-                                                          "still_tank_eos"]
+    assert explain.cases_using(by_name["wall_state"]) == ["couette", "dam_break", "poiseuille",
+                                                          "still_tank", "still_tank_eos"]
     # the still tank switches the density diffusion off (its case file says why)
     assert explain.cases_using(by_name["density_diffusion_pair"]) == ["dam_break"]
     assert explain.uses(load_case("still_tank_eos", {"density_diffusion": True}))[

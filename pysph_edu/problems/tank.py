@@ -104,6 +104,10 @@ class FluidNumerics:
                            ">= 0")
     av_beta: float = spec(0.0, "", "beta of Monaghan's artificial viscosity", non_negative,
                           ">= 0")
+    viscosity_eta2: float = spec(0.01, "h^2", "eta^2 of the laminar viscosity's "
+                                 "1/(r^2 + eta^2) (Eq. 14; 0.01, Morris et al.'s, weakens the "
+                                 "nearest pairs by 4 % at h = 2 dx, at every resolution)",
+                                 lambda v: 0.0 < v <= 1.0, "0 < value <= 1")
     contour: bool = spec(False, "", "type II walls: add type I virtual particles on the wall "
                          "planes, every dx/2, that repel with the Lennard-Jones force (the two "
                           "types of Fig. 6 together, as Liu & Liu 2003 use them; type1 walls "
@@ -315,6 +319,8 @@ class Tank:
     dx: float
     planes: tuple[NDArray, NDArray]  # normals (2, k), offsets (k): the walls as planes
     v_visc: NDArray | None = None    # velocity the laminar viscous term sees (walls mirrored)
+    period: NDArray = field(default_factory=lambda: np.zeros(2))
+    """The box [0, L) of each periodic direction (0: not periodic; a tank has none)."""
 
     @cached_property
     def n_sph_particles(self) -> int:
@@ -460,21 +466,22 @@ _PER_EQUATION_TERMS: tuple[tuple[str, ...], ...] = (
     ("momentum_balance",))
 
 
-def rate_switches(case: Case) -> tuple[NDArray, NDArray]:
+def rate_switches(case: Case, force: NDArray | None = None) -> tuple[NDArray, NDArray]:
     """The switches of ``sph_momentum::fluid_rates`` (its ``sw_*`` list, in its order) from
     the case's [routines] and numerics, and the body force that ``sw_gravity`` adds: g with
     the full pressure, or, with the modified pressure and external forces off, the
-    hydrostatic part taken out again (-g)."""
+    hydrostatic part taken out again (-g). A problem with another body force (a channel's
+    driving force) gives it as ``force``: it is added with routines.external_forces."""
     num, r = case.numerics, case.routines
     full, modified = num.pressure == "full", num.pressure == "modified"
-    gravity = np.array([0.0, -case.physics.gravity])
-    body = gravity if (r.external_forces and full) else -gravity
+    gravity = np.array([0.0, -case.physics.gravity]) if force is None else force
+    body = gravity if (r.external_forces and full) or force is not None else -gravity
     switches = [
         num.density == "summation", r.mass_conservation,
         r.density_diffusion, num.diffusion_form == "fourtakas", r.pressure,
         num.boundary == "type2" and r.boundary_conditions, num.wall == "no_slip",
         r.surface_forces, r.artificial_viscosity, r.morris_viscosity, r.cspm,
-        (r.external_forces and full) or (not r.external_forces and modified),
+        (r.external_forces and full) or (not r.external_forces and modified and force is None),
         r.momentum_equation]
     return np.array(switches, dtype=np.int32), body
 
@@ -510,9 +517,10 @@ def _rate_arguments(case: Case, cst: Constants, tank: Tank) -> dict[str, Any]:
         n_sph=tank.n_sph_particles, n_fluid=tank.n_fluid, fused=int(num.passes == "fused"),
         switches=switches, kernel_id=cst.kernel_id, h=cst.h, c0=cst.c0, rho0=phys.rho0,
         b=cst.b, gamma=phys.gamma, g=cst.g, g_body=body, av_alpha=num.av_alpha,
+        eta2=num.viscosity_eta2,
         av_beta=num.av_beta, nu=phys.viscosity, delta=num.diffusion_delta, volume=tank.dx**2,
         w_self=cst.w_self, lj_d=cst.lj_d, lj_r0=cst.lj_r0, x=tank.x.T, v=tank.v.T, m=tank.m,
-        rho=tank.rho, p=tank.p, v_visc=tank.v_visc.T)
+        rho=tank.rho, p=tank.p, v_visc=tank.v_visc.T, period=tank.period)
 
 
 def _searched(case: Case, tank: Tank) -> int:
@@ -565,6 +573,16 @@ def absolute_pressure_all(case: Case, tank: Tank) -> NDArray:
     p = tank.p.copy()
     p[: tank.n_fluid] = absolute_pressure(case, tank)
     return p
+
+
+def displacements(tank: Tank, x0: NDArray) -> NDArray:
+    """How far each fluid particle is from where it started, in m (in a periodic direction
+    to the nearest image of its start: a particle that came back through the opposite side
+    has moved by what it travelled)."""
+    d = tank.x[: tank.n_fluid] - x0
+    period = tank.period
+    d -= period * np.round(np.divide(d, period, out=np.zeros_like(d), where=period > 0))
+    return np.sqrt(np.sum(d**2, axis=1))
 
 
 def bulk_edge(coordinate: NDArray, gap: float) -> float:
@@ -650,8 +668,8 @@ class TankRun:
 
     def __init__(self, case: Case) -> None:
         self.case, num = case, case.numerics
-        self.tank = build_tank(case)                          # 1 initial, 2 boundary conditions
-        self.cst = constants(case, self.tank.dx)
+        self.tank = case.problem.build(case)                  # 1 initial, 2 boundary conditions
+        self.cst = case.problem.constants(case, self.tank.dx)
         nf, tank = self.tank.n_fluid, self.tank
         self.x0 = tank.x[:nf].copy()
         self.dvdt, self.drhodt = np.zeros_like(tank.x), np.zeros(tank.n)
@@ -724,7 +742,8 @@ class TankRun:
             **_rate_arguments(self.case, self.cst, tank), leapfrog=int(st.leapfrog),
             continuity=int(num.density == "continuity"), skin=num.skin * tank.dx,
             courant=num.courant, nu_cfl=nu_cfl, fixed_dt=num.fixed_dt, dt_floor=num.dt_floor,
-            check_on=int(bool(self.check_every)), t_end=num.t_end, t_output=self.next_output,
+            check_on=int(bool(self.check_every)), t_end=self.stop_time(),
+            t_output=self.next_output,
             normal=normals, offset=offsets, restitution=num.restitution,
             reflecting=int(self.reflecting), dvdt=self.dvdt.T, drhodt=self.drhodt,
             v_half=st.columns(st.v_half), rho_half=st.rho_half, dt_prev=float(st.dt_prev[0]),
@@ -757,6 +776,11 @@ class TankRun:
         if stopped == STOP_BAD_DT:
             self.check(self.dt)  # 13: name what went bad (a NaN dt stops the run in any case)
 
+    def stop_time(self) -> float:
+        """The time the next call of the loop must not step past: the run's end (a problem
+        that compares at given times stops at each of them too)."""
+        return float(self.case.numerics.t_end)
+
     def _note_loop(self, ran: NDArray) -> None:
         """The routines the Fortran loop called, noted in the run's record by their names."""
         num = self.case.numerics
@@ -784,10 +808,9 @@ class TankRun:
         """Step 13 (``sph_accuracy::check_fluid_state``): stop on a non-finite value, a
         particle far outside the tank, a density far from rho0 or a collapsing time step,
         naming the step, time, particle and quantity."""
-        tank, nf, num, geo = self.tank, self.tank.n_fluid, self.case.numerics, self.case.geometry
+        tank, nf, num = self.tank, self.tank.n_fluid, self.case.numerics
         where = f"at step {self.step}, t = {self.t:.6g} s"
-        margin = 4.0 * tank.dx
-        box = np.array([-margin, geo.tank_width + margin, -margin, 10.0 * geo.tank_height])
+        box = self.box()
         found, particle = core.check_fluid_state(
             x=tank.x[:nf].T, v=tank.v[:nf].T, dvdt=self.dvdt[:nf].T, rho=tank.rho[:nf],
             drhodt=self.drhodt[:nf], p=tank.p[:nf], box=box, rho0=self.case.physics.rho0,
@@ -807,6 +830,12 @@ class TankRun:
         if dt is not None and not dt >= num.dt_floor:  # NaN too: no field to blame, the step
             raise BlowUp(f"time step {dt:.3g} s below the floor {num.dt_floor:.3g} s {where}",
                          self.step, self.t)
+
+    def box(self) -> NDArray:
+        """Where a fluid particle may be (x_min, x_max, y_min, y_max) before step 13 says it
+        left the domain: four spacings beyond the tank's walls, ten heights up."""
+        geo, margin = self.case.geometry, 4.0 * self.tank.dx
+        return np.array([-margin, geo.tank_width + margin, -margin, 10.0 * geo.tank_height])
 
     def finish(self) -> None:
         """The saved state at one time: the pressure from the final density."""
@@ -830,7 +859,7 @@ class TankRun:
             "height": bulk_edge(xf[near_wall, 1], 2.0 * dx) + 0.5 * dx,
             "kinetic_energy": float(0.5 * np.sum(tank.m[:nf, None] * tank.v[:nf]**2)),
             "pressure_rms": rms, "pressure_max": worst,
-            "displacement": float(np.sqrt(np.max(np.sum((xf - self.x0)**2, axis=1)))),
+            "displacement": float(displacements(tank, self.x0).max()),
         }
 
     def progress(self) -> tuple[str, float | None]:
@@ -874,8 +903,7 @@ class TankRun:
             "wall_bounces": self.bounces,
             "particles_outside": particles_outside(self.case, tank),
             "wall_penetration_max_dx": self.penetration / tank.dx,
-            "max_displacement_dx": float(np.linalg.norm(tank.x[:nf] - self.x0, axis=1).max()
-                                         / tank.dx),
+            "max_displacement_dx": float(displacements(tank, self.x0).max() / tank.dx),
         }
 
     def final_arrays(self, history: dict[str, NDArray]) -> dict[str, NDArray]:
@@ -916,6 +944,14 @@ class TankProblem:
     def check(self, case: Case) -> None:
         check_tank(case)
 
+    def build(self, case: Case) -> Tank:
+        """Steps 1 and 2: the particles (:func:`build_tank`)."""
+        return build_tank(case)
+
+    def constants(self, case: Case, dx: float) -> Constants:
+        """The numbers derived once from the case (:func:`constants`)."""
+        return constants(case, dx)
+
     def short(self, case: Case, steps: int) -> Case:
         n = case.numerics
         step = n.fixed_dt if n.fixed_dt > 0 else acoustic_dt(case)
@@ -926,7 +962,7 @@ class TankProblem:
 
     def rebuild(self, case: Case, summary: dict[str, Any], arrays: dict[str, NDArray],
                 folder: Path) -> FluidResult:
-        tank = build_tank(case)
+        tank = self.build(case)
         for key in ("x", "v", "rho", "p"):
             getattr(tank, key)[...] = arrays[key]
         history = {k[len("history_"):]: v for k, v in arrays.items() if k.startswith("history_")}

@@ -17,10 +17,12 @@ import pytest
 
 import pysph_edu
 from pysph_edu import load_case
-from pysph_edu.problems.tank import TankRun, constants, evaluate
+from pysph_edu.problems.tank import TankRun, evaluate
 
 SMALL = {"still_tank": {"dx": 0.05, "t_end": 0.2}, "still_tank_eos": {"dx": 0.05, "t_end": 0.2},
-         "dam_break": {"dx": 0.146 / 12, "t_end": 0.1}}
+         "dam_break": {"dx": 0.146 / 12, "t_end": 0.1},
+         "poiseuille": {"particles_across": 8, "t_end": 0.2},
+         "couette": {"particles_across": 8, "t_end": 0.2}}
 VARIANTS = [
     ("still_tank", {}), ("still_tank_eos", {}), ("dam_break", {}),
     ("dam_break", {"integrator": "predictor_corrector"}), ("dam_break", {"boundary": "type1"}),
@@ -36,6 +38,8 @@ VARIANTS = [
     ("dam_break", {"boundary_conditions": False}),
     ("still_tank", {"external_forces": False}),
     ("still_tank_eos", {"boundary": "type1"}),
+    ("poiseuille", {}), ("couette", {}), ("couette", {"integrator": "predictor_corrector"}),
+    ("poiseuille", {"artificial_viscosity": True}), ("poiseuille", {"wall": "free_slip"}),
 ]
 IDS = [f"{n}-{'-'.join(f'{k}={v}' for k, v in c.items()) or 'as is'}" for n, c in VARIANTS]
 
@@ -55,7 +59,7 @@ def _rates(run: TankRun, changes: dict, passes: str) -> dict[str, np.ndarray]:
     case = load_case(name, {**SMALL[name], **changes, "passes": passes})
     tank = copy.deepcopy(run.tank)
     dvdt, drho = np.zeros_like(tank.x), np.zeros(tank.n)
-    n_pairs = evaluate(case, constants(case, tank.dx), tank, dvdt, drho)
+    n_pairs = evaluate(case, case.problem.constants(case, tank.dx), tank, dvdt, drho)
     return {"dvdt": dvdt[:tank.n_fluid], "drhodt": drho[:tank.n_fluid], "p": tank.p.copy(),
             "rho": tank.rho.copy(), "m": tank.m.copy(), "v_visc": tank.v_visc.copy(),
             "pairs": np.array([n_pairs])}
@@ -65,7 +69,7 @@ def _rates(run: TankRun, changes: dict, passes: str) -> dict[str, np.ndarray]:
 def test_fused_and_per_equation_give_the_same_rates(name: str, changes: dict) -> None:
     run = _state_after(name, changes, 25)  # a state that moves: the rates are not zero
     fused, per_equation = _rates(run, changes, "fused"), _rates(run, changes, "per_equation")
-    if name == "dam_break" and changes.get("momentum_equation", True):
+    if name in ("dam_break", "poiseuille", "couette") and changes.get("momentum_equation", True):
         assert np.abs(fused["dvdt"]).max() > 0.0
     for key, value in per_equation.items():
         scale = max(float(np.abs(value).max()), 1e-300)
@@ -95,9 +99,11 @@ def _figures(summary: dict) -> dict[str, float]:
     return out
 
 
-@pytest.mark.parametrize(("name", "changes"), [VARIANTS[2], VARIANTS[3], VARIANTS[0],
-                                               VARIANTS[10]], ids=[IDS[2], IDS[3], IDS[0],
-                                                                  IDS[10]])
+_WHOLE = [2, 3, 0, 10, IDS.index("couette-as is")]
+
+
+@pytest.mark.parametrize(("name", "changes"), [VARIANTS[k] for k in _WHOLE],
+                         ids=[IDS[k] for k in _WHOLE])
 def test_whole_runs_agree_in_every_summary_figure(name: str, changes: dict,
                                                   tmp_path: Path) -> None:
     figures = {}

@@ -43,6 +43,7 @@ def test_each_bundled_case_gets_its_problem_object() -> None:
         assert case.problem is BUNDLED[case.case.problem]
         kinds[name] = type(case.problem).__name__
     assert kinds == {"heat_plate": "HeatPlate", "still_tank": "StillTank",
-                     "still_tank_eos": "StillTank", "dam_break": "DamBreak"}
+                     "still_tank_eos": "StillTank", "dam_break": "DamBreak",
+                     "poiseuille": "Poiseuille", "couette": "Couette"}
     moved = load_case("heat_plate").with_(particles_per_side=12)
     assert moved.problem is BUNDLED["heat_diffusion"]

@@ -19,6 +19,8 @@ SMALL = {
     "still_tank": {"dx": 0.05, "t_end": 0.05},
     "still_tank_eos": {"dx": 0.05, "t_end": 0.05},
     "dam_break": {"dx": 0.146 / 8, "t_end": 0.05},
+    "poiseuille": {"particles_across": 6, "t_end": 0.1},
+    "couette": {"particles_across": 6, "t_end": 0.1},
 }
 STILL_BY_CONSTRUCTION = {"boundary_conditions", "pressure", "mass_conservation",
                          "density_diffusion", "surface_forces", "artificial_viscosity",
@@ -26,6 +28,10 @@ STILL_BY_CONSTRUCTION = {"boundary_conditions", "pressure", "mass_conservation",
 """In still_tank (modified pressure, Section 5.2) no force acts at all: P_mod = 0 and gravity is
 taken out with the hydrostatic part. Flipping one of these leaves it exactly as it was (only
 external_forces, which puts the hydrostatic part's push back, moves it)."""
+
+NO_FORCE = {"couette": {"external_forces"}}
+"""Couette flow has no body force (F = 0): routines.external_forces adds nothing there, and the
+run stays the same to the bit."""
 
 COUNTERS = {"output": "snapshots_written", "accuracy": "accuracy_checks"}
 """Flags whose effect is on what the run does around the physics, and the count that shows it;
@@ -63,6 +69,9 @@ def test_flipping_a_switch_changes_the_run(name: str, flag: str, tmp_path: Path)
         return
     sa, sb = _state(tmp_path / "a"), _state(tmp_path / "b")
     changed = any(not np.array_equal(sa[k], sb[k]) for k in sa)
+    if flag in NO_FORCE.get(name, ()):
+        assert not changed, f"{name}: {flag} changed the run with no body force"
+        return
     if name == "still_tank" and flag in STILL_BY_CONSTRUCTION:
         assert not changed, f"the modified-pressure tank moved with {flag} flipped"
         return
