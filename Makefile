@@ -12,7 +12,7 @@ OUT ?= out
 CHECKED ?= .venv-checked
 UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operators.py \
 	fortran/test_fluid_units.py fortran/test_periodic.py problems/test_reference.py \
-	problems/test_passes.py problems/test_channels.py \
+	problems/test_passes.py problems/test_channels.py problems/test_taylor_green.py \
 	test_properties.py
 
 .PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
@@ -48,6 +48,7 @@ validate: setup
 	$(BIN)/python scripts/validate_heat.py --out $(OUT)/validate || status=1; \
 	$(BIN)/python scripts/validate_fluid.py --out $(OUT)/validate_fluid || status=1; \
 	$(BIN)/python scripts/validate_channels.py --out $(OUT)/validate_channels || status=1; \
+	$(BIN)/python scripts/validate_taylor_green.py --out $(OUT)/validate_taylor_green || status=1; \
 	$(BIN)/python scripts/validate_sweep.py --out $(OUT)/validate_sweep --workers 2 || status=1; \
 	exit $$status
 

@@ -73,6 +73,7 @@ core_sources = files(
   'fortran/sph_integration.f90',
   'fortran/sph_accuracy.f90',
   'fortran/sph_momentum.f90',
+  'fortran/sph_shifting.f90',
 )
 # OpenMP: the fused pass of sph_momentum runs its pairs on the threads (OMP_NUM_THREADS);
 # without a compiler that has it, the same code builds serial (its directives are comments).
@@ -140,13 +141,15 @@ py.install_sources(
     'pysph_edu/problems/heat_plate.py',
     'pysph_edu/problems/poiseuille.py',
     'pysph_edu/problems/still_tank.py',
+    'pysph_edu/problems/taylor_green.py',
     'pysph_edu/problems/tank.py',
   ),
   subdir: 'pysph_edu/problems',
 )
 py.install_sources(files('cases/heat_plate.toml', 'cases/still_tank.toml',
                          'cases/still_tank_eos.toml', 'cases/dam_break.toml',
-                         'cases/poiseuille.toml', 'cases/couette.toml'),
+                         'cases/poiseuille.toml', 'cases/couette.toml',
+                         'cases/taylor_green.toml'),
                    subdir: 'pysph_edu/cases')
 py.install_sources(files('pysph_edu/data/README.md', 'pysph_edu/data/koshizuka_oka_1996_front.csv',
                          'pysph_edu/data/martin_moyce_1952_front_n2.csv',

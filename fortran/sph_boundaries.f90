@@ -197,17 +197,17 @@ contains
   !> Periodic boundary conditions, the separation of a pair (the minimum-image
   !> convention; Allen & Tildesley 1987, Computer Simulation of Liquids, sect. 1.5):
   !> in a direction of period L > 0 the pair interacts through its nearest image,
-  !> $$X_{ab} \leftarrow X_{ab} - L\, \mathrm{nint}(X_{ab} / L),$$
+  !> $$X_{ab} \leftarrow X_{ab} - L\, \lfloor X_{ab} / L + 1/2 \rfloor,$$
   !> which is the true separation while the support radius is below L/2 (the search
   !> asks L >= 3 r_cut). `inv_period` is 1/L, or 0 in a direction that is not periodic,
-  !> where L = 0 too and X_ab is kept exactly (X_ab - 0 nint(0) = X_ab). Every pair
+  !> where L = 0 too and X_ab is kept exactly (X_ab - 0 floor(1/2) = X_ab). Every pair
   !> routine of the fluid applies it to X_a - X_b, so a pair across the seam is seen
   !> as it is, without ghost copies of the particles.
   pure elemental real(dp) function periodic_image(d, period, inv_period) result(s)
     real(dp), intent(in) :: d            !< one component of X_a - X_b
     real(dp), intent(in) :: period       !< L of that direction (0: not periodic)
     real(dp), intent(in) :: inv_period   !< 1/L (0: not periodic)
-    s = d - period * anint(d * inv_period)
+    s = d - period * real(floor(d * inv_period + 0.5_dp), dp)  ! the nearest whole period
   end function periodic_image
 
   !> The periods and their inverses that periodic_image takes, for `dim` directions:

@@ -45,6 +45,7 @@ module sph_facade
   use sph_momentum, only: core_fluid_rates => fluid_rates, core_fluid_evaluate => fluid_evaluate, &
                           n_switches, n_terms
   use sph_accuracy, only: core_check_fluid_state => check_fluid_state
+  use sph_shifting, only: core_particle_shifting => particle_shifting
   implicit none
   private
   public :: tables, build_info, threads
@@ -60,6 +61,7 @@ module sph_facade
   public :: cspm_gradient_matrices, pressure_acceleration_cspm, morris_viscosity
   public :: artificial_viscosity, add_gravity, lennard_jones, reflect_planes, adami_wall_state
   public :: cfl_time_step, fluid_rates, fluid_evaluate, fluid_time_steps, check_fluid_state
+  public :: particle_shifting
 
 contains
 
@@ -768,7 +770,7 @@ contains
                               p, dvdt, drhodt, v_visc, v_half, rho_half, dt_prev, started, x0, &
                               v0, rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                               bounces, pair_steps, n_pairs, penetration, stopped, n_ran, ran, &
-                              seconds, status, period, eta2)
+                              seconds, status, period, eta2, shift, n_surface)
     integer, intent(in) :: dim, n, n_fluid, leapfrog, continuity, grid, n_searched, n_sph
     integer, intent(in) :: fused, n_sw, kernel_id, check_on, n_planes, reflecting, n_steps, n_ran
     integer, intent(in) :: switches(n_sw)
@@ -787,17 +789,21 @@ contains
     !f2py intent(in,out) :: x0, v0, rho0_step, t, dt_range, pair_steps, penetration, seconds
     !f2py intent(in,out) :: started, steps, dt_limits, bounces, n_pairs, ran
     real(dp), intent(out) :: dt_taken
-    integer, intent(out) :: stopped, status
+    integer, intent(out) :: stopped, status, n_surface
+    real(dp), intent(in) :: shift  !< A of the particle shifting, D = A h^2 (0, the default: none)
+    !f2py real(dp) optional, intent(in) :: shift = 0
     real(dp), intent(in) :: eta2  !< eta^2/h^2 of the Morris term (default 0.01, Morris et al.'s)
     !f2py real(dp) optional, intent(in) :: eta2 = 0.01
     real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
     !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
     logical :: begun
     stopped = 0
+    n_surface = 0
     dt_taken = 0.0_dp
     status = fluid_arguments(kernel_id, dim, h, n_sw, n_ran, n_fluid, n_searched, n_sph, n)
     if (status == status_ok) status = periods_in(period)
-    if (status == status_ok .and. n_steps < 0) status = status_bad_argument
+    if (status == status_ok .and. (n_steps < 0 .or. .not. (shift >= 0.0_dp .and. shift <= 1.0_dp))) &
+      status = status_bad_argument
     if (status /= status_ok) return
     begun = started /= 0
     if (status == status_ok .and. .not. (skin >= 0.0_dp)) status = status_bad_argument
@@ -811,9 +817,35 @@ contains
                                drhodt, v_visc, v_half, rho_half, dt_prev, begun, x0, v0, &
                                rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                                bounces, pair_steps, n_pairs, penetration, stopped, ran, seconds, &
-                               status, period, eta2)
+                               status, period, eta2, shift, n_surface)
     started = merge(1, 0, begun)
   end subroutine fluid_time_steps
+
+  !> Particle shifting of the fluid particles 1 .. n_fluid (sph_shifting::particle_shifting,
+  !> Lind et al. 2012): x, v and rho are moved in place; largest is the largest shift and
+  !> n_surface the particles left alone as free-surface ones.
+  subroutine particle_shifting(dim, n, n_fluid, kernel_id, h, coefficient, x, v, m, rho, &
+                               n_pairs, pair_i, pair_j, largest, n_surface, status, period)
+    integer, intent(in) :: dim, n, n_fluid, kernel_id, n_pairs
+    real(dp), intent(in) :: h, coefficient, m(n)
+    real(dp), intent(in out) :: x(dim, n), v(dim, n), rho(n)
+    !f2py intent(in,out) :: x, v, rho
+    integer, intent(in) :: pair_i(n_pairs), pair_j(n_pairs)
+    real(dp), intent(out) :: largest
+    integer, intent(out) :: n_surface, status
+    real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
+    !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
+    largest = 0.0_dp
+    n_surface = 0
+    status = kernel_arguments(kernel_id, dim, h)
+    if (status == status_ok) status = periods_in(period)
+    if (status == status_ok) status = ordered_pairs_in(pair_i, pair_j, n)
+    if (status == status_ok .and. (n_fluid < 0 .or. n_fluid > n .or. &
+        .not. (coefficient >= 0.0_dp .and. coefficient <= 1.0_dp))) status = status_bad_argument
+    if (status /= status_ok) return
+    call core_particle_shifting(kernel_id, n_fluid, h, coefficient, x, v, m, rho, pair_i, &
+                                pair_j, period, largest, n_surface, status)
+  end subroutine particle_shifting
 
   !> Step 13 for a fluid (sph_accuracy::check_fluid_state): found = 0 when the state is
   !> sound, else what went bad and the (1-based) particle.

@@ -12,6 +12,7 @@ module sph_integration
   use sph_boundaries, only: reflect_planes, plane_depth, periodic_image, periodic_factors, &
                             wrap_periodic
   use sph_momentum, only: fluid_rates, n_switches, n_terms
+  use sph_shifting, only: particle_shifting
   implicit none
   private
   public :: explicit_euler, diffusion_dt_limit, cfl_time_step, plate_time_steps
@@ -296,7 +297,7 @@ contains
                               drhodt, v_visc, v_half, rho_half, &
                               dt_prev, started, x0, v0, rho0_step, n_steps, t, steps, dt_taken, &
                               dt_limits, dt_range, bounces, pair_steps, n_pairs, penetration, &
-                              stopped, ran, seconds, status, period, eta2)
+                              stopped, ran, seconds, status, period, eta2, shift, n_surface)
     logical, intent(in) :: use_leapfrog, continuity, grid, fused, check
     real(dp), intent(in) :: r_cut                       !< support radius k*h
     real(dp), intent(in) :: skin                        !< the list holds pairs within r_cut + skin
@@ -332,14 +333,17 @@ contains
     integer, intent(out) :: status                      !< from the search or the rates
     real(dp), contiguous, intent(in) :: period(:)       !< L per direction (0: not periodic)
     real(dp), intent(in) :: eta2                        !< eta^2/h^2 of the Morris term
+    real(dp), intent(in) :: shift                       !< A of the shifting (0: none)
+    integer, intent(out) :: n_surface                   !< not shifted at the last step
     type(pair_store) :: store
     type(planes_t) :: walls
     real(dp), allocatable :: x_listed(:, :)             ! the fluid's positions at the search
     logical :: listed
     integer :: k, limit, nf, n_lj, ran_now(n_terms)
     integer(int64) :: tick0, tick1, rate
-    real(dp) :: dt
+    real(dp) :: dt, largest_shift
     nf = n_fluid
+    n_surface = 0
     stopped = stop_steps
     status = status_ok
     walls = planes_t(normal, offset, restitution, reflecting)
@@ -376,6 +380,21 @@ contains
         call predictor_corrector(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), &
                                  rho(:nf), drhodt(:nf), x0, v0, rho0_step, bounces)
       end if
+      ! the particle shifting (Lind et al. 2012; sph_shifting), on a list that is still valid
+      if (shift > 0.0_dp) then
+        call listed_pairs()
+        if (status /= status_ok) return
+        if (use_leapfrog) then
+          call particle_shifting(kernel_id, nf, h, shift, x(:, :n_sph), v(:, :n_sph), m, rho, &
+                                 store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
+                                 period, largest_shift, n_surface, status, v_half, rho_half)
+        else
+          call particle_shifting(kernel_id, nf, h, shift, x(:, :n_sph), v(:, :n_sph), m, rho, &
+                                 store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
+                                 period, largest_shift, n_surface, status)
+        end if
+        if (status /= status_ok) return
+      end if
       ! 2 periodic directions: a fluid particle that left the box comes back through the
       !   opposite side (the kept pair list stays valid: pairs see the nearest image)
       call wrap_periodic(period, x(:, :nf))
@@ -402,20 +421,8 @@ contains
       integer(int64) :: e0, e1, e2
       integer :: top, within
       call system_clock(e0)
-      ! 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
-      !   moved more than skin/2 since (a pair then cannot have come closer than r_cut
-      !   unseen). The walls never move.
-      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin, period)) then
-        call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status, &
-                          period)
-        if (status /= status_ok) return
-        x_listed = x(:, :nf)
-        listed = .true.
-        top = size(store%pair_i)  ! the search may have grown the list
-        ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
-        call lennard_jones_candidates(x, lj_r0 + skin, store%pair_i(top - store%n_far + 1:), &
-                                      store%pair_j(top - store%n_far + 1:), n_lj, period)
-      end if
+      call listed_pairs()
+      if (status /= status_ok) return
       call system_clock(e1)
       top = size(store%pair_i)  ! allocated by the first search above
       call fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, g_body, &
@@ -433,6 +440,24 @@ contains
       ran = max(ran, ran_now)
       n_pairs = within
     end subroutine evaluate
+
+    !> 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
+    !> moved more than skin/2 since (a pair then cannot have come closer than r_cut
+    !> unseen). The walls move along themselves only (a lattice that stays the same).
+    subroutine listed_pairs()
+      integer :: top
+      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin, period)) then
+        call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status, &
+                          period)
+        if (status /= status_ok) return
+        x_listed = x(:, :nf)
+        listed = .true.
+        top = size(store%pair_i)  ! the search may have grown the list
+        ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
+        call lennard_jones_candidates(x, lj_r0 + skin, store%pair_i(top - store%n_far + 1:), &
+                                      store%pair_j(top - store%n_far + 1:), n_lj, period)
+      end if
+    end subroutine listed_pairs
   end subroutine fluid_time_steps
 
 end module sph_integration

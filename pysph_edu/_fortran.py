@@ -117,6 +117,7 @@ STAGE_OF_MODULE = {
     "sph_external": "external_forces",
     "sph_energy": "energy_equation",
     "sph_momentum": "momentum_equation",
+    "sph_shifting": "particle_shifting",
     "sph_corrections": "cspm",
     "sph_integration": "time_integration",
     "sph_accuracy": "accuracy",
@@ -126,7 +127,7 @@ STAGE_OF_MODULE = {
 STAGE_ORDER = ("initial_conditions", "boundary_conditions", "neighbour_search", "pressure",
                "kernel_definition", "cspm", "mass_conservation", "surface_forces",
                "external_forces", "energy_equation", "momentum_equation", "time_integration",
-               "output", "accuracy", "not an equation")
+               "particle_shifting", "output", "accuracy", "not an equation")
 """The flowchart's order of stages (Fig. 8), CSPM beside the kernel it corrects, and the
 facade's helpers that compute no equation last."""
 

@@ -116,7 +116,7 @@ def routines() -> list[Routine]:
     root = fortran_dir()
     order = ["sph_kernels", "sph_search", "sph_boundaries", "sph_eos", "sph_density",
              "sph_forces", "sph_external", "sph_energy", "sph_momentum", "sph_corrections",
-             "sph_integration",
+             "sph_integration", "sph_shifting",
              "sph_accuracy"]
     found = [r for m in order for r in _parse(root / f"{m}.f90")]
     facade = (root / "sph_facade.f90").read_text(encoding="utf-8")

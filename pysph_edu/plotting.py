@@ -541,3 +541,47 @@ def plot_channel_profiles(result: Any, path: str | Path | None) -> Any:
     ax_err.grid(True, alpha=0.3)
     ax_err.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=7)
     return save_figure(fig, path)
+
+
+def plot_taylor_green(result: Any, exact_velocity: Any, path: str | Path | None) -> Any:
+    """The Taylor-Green vortex: (a) the largest speed over time against the exact decay
+    U e^(bt), with the L1 error of the speed on a second axis; (b) each particle's speed
+    error |v| - |v_exact| at the end, on the positions it has then."""
+    case, hist = result.case, result.history
+    fig, (ax, ax_map) = subplots(1, 2, figsize=(11.5, 4.6))
+    fig.subplots_adjust(wspace=0.5)  # room for the right axis of (a) beside (b)
+    t = np.asarray(hist.get("t", []))
+    if t.size:
+        top = case.physics.velocity * np.exp(-8 * np.pi**2 * case.physics.viscosity
+                                             / case.geometry.length**2 * t)
+        ax.semilogy(t, hist["max_speed"], lw=1.4, label="largest speed, SPH")
+        ax.semilogy(t, top, "k--", lw=1.0, label="U exp(bt), exact")
+        err_ax = ax.twinx()
+        err_ax.plot(t, hist["l1_velocity_error"], color="C3", lw=1.0,
+                    label="L1 error of the speed (right)")
+        err_ax.set_ylabel("L1 error of the speed")
+        err_ax.set_ylim(0, max(0.05, 1.1 * float(np.nanmax(hist["l1_velocity_error"]))))
+        lines = ax.get_lines() + err_ax.get_lines()
+        ax.legend(lines, [ln.get_label() for ln in lines], loc="upper center",
+                  bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("largest speed |v| (m/s)")
+    ax.set_title(f"{case.name}: {case.geometry.nx} x {case.geometry.nx} particles, Re = "
+                 f"{case.physics.velocity * case.geometry.length / case.physics.viscosity:g}",
+                 fontsize=10)
+    ax.grid(True, alpha=0.3)
+    tank = result.tank
+    err = np.linalg.norm(tank.v, axis=1) - np.linalg.norm(exact_velocity(case, tank.x,
+                                                                         result.summary["t_end"]),
+                                                        axis=1)
+    largest = max(float(np.abs(err).max()), 1e-300)
+    dots = ax_map.scatter(tank.x[:, 0], tank.x[:, 1], c=err, s=4, cmap="RdBu_r",
+                          vmin=-largest, vmax=largest)
+    fig.colorbar(dots, ax=ax_map, label="|v| - |v_exact| (m/s)")
+    ax_map.set_aspect("equal")
+    ax_map.set_xlim(0, case.geometry.length)
+    ax_map.set_ylim(0, case.geometry.length)
+    ax_map.set_xlabel("x (m)")
+    ax_map.set_ylabel("y (m)")
+    ax_map.set_title(f"speed error at t = {result.summary['t_end']:.3g} s", fontsize=10)
+    return save_figure(fig, path)

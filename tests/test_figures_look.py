@@ -307,3 +307,22 @@ def test_the_animations_show_the_water_large_and_each_tank_has_one(tmp_path: Pat
                          out_dir=tmp_path / "tank")
     drawn = tank.case.problem.figures(tank, tmp_path / "tank")
     assert (tmp_path / "tank" / "still_tank_eos.gif") in drawn
+
+
+def test_the_exact_flows_figures_say_what_their_axes_are(captured, tmp_path: Path) -> None:
+    """The channels' profiles and the vortex's decay: every axis labelled, no legend on the
+    data, one profile per compared time over its series."""
+    for name, overrides in (("poiseuille", {"particles_across": 8, "t_end": 0.25,
+                                            "figure_times": [0.045, 0.225]}),
+                            ("couette", {"particles_across": 8, "t_end": 0.25,
+                                         "figure_times": [0.045, 0.225]}),
+                            ("taylor_green", {"nx": 16, "t_end": 0.2})):
+        result = pysph_edu.run(pysph_edu.load_case(name, overrides))
+        figures.draw_figures(result, tmp_path / name)
+    assert len(captured) == 3
+    problems = [f"figure {k}: {m}" for k, fig in enumerate(captured) for m in _unlabelled(fig)]
+    assert not problems, "\n".join(problems)
+    covered = [f"figure {k}: {m}" for k, fig in enumerate(captured) for m in _legends_on_data(fig)]
+    assert not covered, "\n".join(covered)
+    profiles = captured[0].axes[0]
+    assert [ln.get_label() for ln in profiles.get_lines()][::2] == ["t = 0.045 s", "t = 0.225 s"]

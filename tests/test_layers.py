@@ -31,6 +31,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("the problems built on the tank", ("problems.still_tank", "problems.dam_break",
                                         "problems.channel")),
     ("the channel flows", ("problems.poiseuille", "problems.couette")),
+    ("the periodic vortex, on the tank", ("problems.taylor_green",)),
     ("the registry: a case file's problem, load_case", ("problems.__init__",)),
     ("the run driver", ("driver",)),
     ("explain: the equations read from the Fortran, the flowchart of a case", ("explain",)),

@@ -100,10 +100,11 @@ def check_channel(case: Case) -> None:
     if reference_speed(case) <= 0:
         raise CaseError(f"{src}: physics.body_force and physics.wall_speed are both 0: nothing "
                         "drives the flow; allowed: either of them nonzero")
-    if n.boundary != "type2" or n.contour:
-        raise CaseError(f"{src}: numerics.boundary = {n.boundary!r} (contour = {n.contour}): a "
-                        "channel's walls are type II layers; allowed: boundary = 'type2', "
-                        "contour = false")
+    if n.boundary != "type2" or n.contour or n.pressure != "full":
+        raise CaseError(f"{src}: numerics.boundary = {n.boundary!r}, contour = {n.contour}, "
+                        f"pressure = {n.pressure!r}: a channel's walls are type II layers and "
+                        "it has no gravity; allowed: boundary = 'type2', contour = false, "
+                        "pressure = 'full'")
     reach = n.support_radius + n.skin
     if g.particles_along < 3 * reach:
         raise CaseError(f"{src}: geometry.particles_along = {g.particles_along}: the periodic "

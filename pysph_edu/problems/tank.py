@@ -104,6 +104,9 @@ class FluidNumerics:
                            ">= 0")
     av_beta: float = spec(0.0, "", "beta of Monaghan's artificial viscosity", non_negative,
                           ">= 0")
+    shifting_coefficient: float = spec(0.25, "", "A of the particle shifting's D = A h^2 "
+                                       "(routines.particle_shifting; 0.25 as King & Lind 2021)",
+                                       lambda v: 0.0 < v <= 1.0, "0 < A <= 1")
     viscosity_eta2: float = spec(0.01, "h^2", "eta^2 of the laminar viscosity's "
                                  "1/(r^2 + eta^2) (Eq. 14; 0.01, Morris et al.'s, weakens the "
                                  "nearest pairs by 4 % at h = 2 dx, at every resolution)",
@@ -188,6 +191,8 @@ class FluidRoutines:
     accuracy: bool = spec(True, "", "step 13: checks for blow-up (NaN, dt collapse); counted "
                           "as accuracy_checks")
     cspm: bool = spec(False, "", "CSPM correction of density and pressure gradient")
+    particle_shifting: bool = spec(False, "", "after step 11: Fickian particle shifting (Lind "
+                                   "et al. 2012; not in the paper), numerics.shifting_coefficient")
 
 
 SECTIONS: dict[str, type] = {
@@ -679,6 +684,7 @@ class TankRun:
         self.step, self.t, self.dt, self.n_pairs = 0, 0.0, 0.0, 0
         self.bounces, self.pair_steps, self.pair_steps_start = 0, 0, 0
         self.penetration = 0.0  # the deepest any fluid particle has been beyond a wall plane
+        self.n_surface = 0      # particles the shifting left alone as free-surface ones
         self.dt_limits = {0: 0, 1: 0, 2: 0, 3: 0}
         self.dt_range = [math.inf, 0.0]
         self.next_output = 0.0
@@ -752,9 +758,11 @@ class TankRun:
             steps=self.step, dt_limits=limits, dt_range=np.array(self.dt_range),
             bounces=self.bounces, pair_steps=float(self.pair_steps), n_pairs=self.n_pairs,
             penetration=self.penetration, ran=np.zeros(len(_FUSED_TERMS), dtype=np.int32),
-            seconds=np.zeros(3))
+            seconds=np.zeros(3),
+            shift=num.shifting_coefficient if r.particle_shifting else 0.0)
         (*arrays, dt_prev, started, _, _, _, t, steps, dt, limits, dt_range, bounces,
-         pair_steps, n_pairs, penetration, stopped, ran, seconds, status) = out
+         pair_steps, n_pairs, penetration, stopped, ran, seconds, status, n_surface) = out
+        self.n_surface = int(n_surface)
         for name, given in (("x", tank.x.T), ("v", tank.v.T), ("rho", tank.rho)):
             if not np.shares_memory(arrays[("x", "v", "m", "rho").index(name)], given):
                 raise RuntimeError(f"fluid_time_steps worked on a copy of {name}")
@@ -791,6 +799,8 @@ class TankRun:
             note("cfl_time_step", "")
         if self.reflecting:
             note("reflect_planes", "")
+        if self.case.routines.particle_shifting:
+            note("particle_shifting", "")
         _note_terms(self.case, ran)
 
     def time_step(self) -> tuple[float, int]:

@@ -29,7 +29,7 @@ def test_list_and_keys(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     names = [line.split()[0] for line in proc.stdout.splitlines()]
     assert names == ["couette", "dam_break", "heat_plate", "poiseuille", "still_tank",
-                     "still_tank_eos"]
+                     "still_tank_eos", "taylor_green"]
     proc = pysph("keys", cwd=tmp_path)
     assert "numerics.dt" in proc.stdout and "m^2/s" in proc.stdout
 

@@ -22,7 +22,8 @@ from pysph_edu.problems.tank import TankRun, evaluate
 SMALL = {"still_tank": {"dx": 0.05, "t_end": 0.2}, "still_tank_eos": {"dx": 0.05, "t_end": 0.2},
          "dam_break": {"dx": 0.146 / 12, "t_end": 0.1},
          "poiseuille": {"particles_across": 8, "t_end": 0.2},
-         "couette": {"particles_across": 8, "t_end": 0.2}}
+         "couette": {"particles_across": 8, "t_end": 0.2},
+         "taylor_green": {"nx": 16, "t_end": 0.1}}
 VARIANTS = [
     ("still_tank", {}), ("still_tank_eos", {}), ("dam_break", {}),
     ("dam_break", {"integrator": "predictor_corrector"}), ("dam_break", {"boundary": "type1"}),
@@ -40,6 +41,8 @@ VARIANTS = [
     ("still_tank_eos", {"boundary": "type1"}),
     ("poiseuille", {}), ("couette", {}), ("couette", {"integrator": "predictor_corrector"}),
     ("poiseuille", {"artificial_viscosity": True}), ("poiseuille", {"wall": "free_slip"}),
+    ("taylor_green", {}), ("taylor_green", {"particle_shifting": True}),
+    ("taylor_green", {"density_diffusion": True}),
 ]
 IDS = [f"{n}-{'-'.join(f'{k}={v}' for k, v in c.items()) or 'as is'}" for n, c in VARIANTS]
 

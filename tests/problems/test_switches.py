@@ -21,6 +21,7 @@ SMALL = {
     "dam_break": {"dx": 0.146 / 8, "t_end": 0.05},
     "poiseuille": {"particles_across": 6, "t_end": 0.1},
     "couette": {"particles_across": 6, "t_end": 0.1},
+    "taylor_green": {"nx": 16, "t_end": 0.1},
 }
 STILL_BY_CONSTRUCTION = {"boundary_conditions", "pressure", "mass_conservation",
                          "density_diffusion", "surface_forces", "artificial_viscosity",
@@ -29,9 +30,9 @@ STILL_BY_CONSTRUCTION = {"boundary_conditions", "pressure", "mass_conservation",
 taken out with the hydrostatic part. Flipping one of these leaves it exactly as it was (only
 external_forces, which puts the hydrostatic part's push back, moves it)."""
 
-NO_FORCE = {"couette": {"external_forces"}}
-"""Couette flow has no body force (F = 0): routines.external_forces adds nothing there, and the
-run stays the same to the bit."""
+NO_FORCE = {"couette": {"external_forces"}, "taylor_green": {"external_forces"}}
+"""Couette flow and the vortex have no body force (F = 0): routines.external_forces adds nothing
+there, and the run stays the same to the bit."""
 
 COUNTERS = {"output": "snapshots_written", "accuracy": "accuracy_checks"}
 """Flags whose effect is on what the run does around the physics, and the count that shows it;
