@@ -255,6 +255,19 @@ def describe(routine: Routine) -> str:
     return "\n".join(lines)
 
 
+def routine_markdown(name: str) -> str:
+    """One routine as a notebook shows it beside its equation: the comment block (the
+    formula, in LaTeX, which a notebook's Markdown renders) and the Fortran (or Python)
+    source, both read from the file as it is."""
+    found = [r for r in routines() + python_routines() if r.name == name]
+    if not found:
+        raise ValueError(f"no routine named {name!r}; pysph-edu explain lists them")
+    r = found[0]
+    language = "python" if r.python else "fortran"
+    return (f"**`{r.name}`** ({r.module}, `{r.where}`)\n\n" + "\n".join(r.doc)
+            + f"\n\n```{language}\n" + "\n".join(r.source) + "\n```\n")
+
+
 def table_rows() -> list[tuple[str, str, str, str, str, str]]:
     """(equations, routine, module, file:line, called from Python, reference) for every
     public routine."""

@@ -57,6 +57,6 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ meson.build -nt "$s
     "dask[distributed]>=2023.1"
   echo "pysph-edu: building the Fortran extension (editable install: it rebuilds on import)" >&2
   rm -rf build
-  "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation -e .
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation -e ".[notebooks]"
   touch "$stamp"
 fi

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -97,12 +98,18 @@ def test_load_round_trips_a_run(tmp_path: Path) -> None:
     assert run.times[0] == 0.0 and np.all(np.diff(run.times) > 0)
 
 
-def test_the_tutorial_runs(tmp_path: Path) -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "docs" / "tutorial.py"), str(tmp_path)],
-                          capture_output=True, text=True, timeout=300)
+TOGGLES = ROOT / "notebooks" / "04_toggles.py"
+"""The notebook on the toggles, which a plain Python also runs as a script."""
+
+
+def test_the_toggles_notebook_runs_as_a_script(tmp_path: Path) -> None:
+    env = {**os.environ, "PYSPH_EDU_QUICK": "1", "PYSPH_EDU_OUT": str(tmp_path),
+           "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, str(TOGGLES)], capture_output=True, text=True,
+                          timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr
-    assert "with CSPM" in proc.stdout
-    assert (tmp_path / "tutorial_difference.png").stat().st_size > 10_000
+    assert "with CSPM" in proc.stdout and "artificial viscosity off" in proc.stdout
+    assert (tmp_path / "cspm" / "summary.json").is_file()
 
 
 def test_compare_command(tmp_path: Path) -> None:
@@ -136,15 +143,15 @@ def test_figures_command_writes_every_figure_of_its_index(tmp_path: Path) -> Non
 
 def test_the_tutorial_as_a_notebook_keeps_its_backend(tmp_path: Path) -> None:
     # a notebook sets its (inline) backend before importing anything; "svg" stands in for it
-    code = ("import matplotlib; matplotlib.use('svg'); import runpy, sys; "
-            f"sys.argv = ['tutorial', {str(tmp_path)!r}]; "
-            f"runpy.run_path({str(ROOT / 'docs' / 'tutorial.py')!r}, run_name='__main__'); "
+    code = ("import matplotlib; matplotlib.use('svg'); import runpy; "
+            f"runpy.run_path({str(TOGGLES)!r}, run_name='__main__'); "
             "import matplotlib.pyplot as plt; print('backend', matplotlib.get_backend())")
+    env = {**os.environ, "PYSPH_EDU_QUICK": "1", "PYSPH_EDU_OUT": str(tmp_path)}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=600)
+                          timeout=600, env=env)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == "backend svg"
-    assert (tmp_path / "plain" / "fig9_heat_plate.png").stat().st_size > 10_000
+    assert (tmp_path / "plain" / "summary.json").is_file()  # the notebook ran to its end
 
 
 def test_load_gives_one_set_of_names_slices_and_a_short_repr(tmp_path: Path) -> None:
