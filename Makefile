@@ -4,6 +4,7 @@
 #   make validate  the full-resolution validations, with the figures quoted in the issues
 #   make front-study  the dam break's front at three resolutions, three dissipations (~30 min)
 #   make bench     the speed benchmarks
+#   make lab       the notebooks in JupyterLab
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -15,7 +16,7 @@ UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operat
 	problems/test_passes.py problems/test_channels.py problems/test_taylor_green.py \
 	test_properties.py
 
-.PHONY: demo test test-checked validate front-study bench bench-peer setup lint clean
+.PHONY: demo test test-checked validate front-study bench bench-peer setup lint lab clean
 
 setup:
 	@PYTHON=$(PYTHON) VENV=$(VENV) ./scripts/bootstrap.sh
@@ -68,6 +69,12 @@ bench-peer: setup
 	$(BIN)/python benchmarks/bench_peer.py --venv .venv-pysph --json $(OUT)/bench/peer.json
 	$(BIN)/python benchmarks/bench_floor.py --peer-json $(OUT)/bench/peer.json
 	$(BIN)/python -m pytest -q -s tests/cli/test_export_pysph.py
+
+# the notebooks in JupyterLab (installed into the venv the first time)
+lab: setup
+	@test -x $(BIN)/jupyter-lab || $(BIN)/python -m pip install -q --disable-pip-version-check \
+		jupytext "jupyterlab>=4"
+	$(BIN)/jupyter lab notebooks/
 
 lint: setup
 	$(BIN)/python -m pip install -q ruff && $(BIN)/ruff check .

@@ -10,6 +10,7 @@ summary and the final files.
 from __future__ import annotations
 
 import json
+import math
 import signal
 import time
 import zipfile
@@ -37,7 +38,7 @@ from .output import (
     write_npz,
 )
 from .paths import lock_folder
-from .problems.base import Run
+from .problems.base import Run, verdict
 from .progress import Progress, StageClock, deferred_interrupt, say
 
 
@@ -324,6 +325,9 @@ def _run(case: Case, out: Path | None, progress: bool, resume: bool, overwrite: 
         first_step = problem.step
         stopped_by, loop_time, clock = _time_loop(loop, progress, interrupted, checkpoint_every)
         summary = _finish(loop, stopped_by, loop_time, first_step, clock, resume)
+        judge = getattr(case.problem, "verdict", None)  # beyond the protocol: optional
+        summary.update(judge(case, summary) if judge is not None else verdict(
+            "-", None, math.nan, "the problem states no reference to be within"))
         if stopped_by == "interrupted":
             summary["interrupted_by"] = signal.Signals(interrupted() or signal.SIGINT).name
         summary["routines_called"] = called(calls)

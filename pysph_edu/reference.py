@@ -427,3 +427,12 @@ def channel_steady_speed(width: float, nu: float, force: float, wall_speed: floa
     F L^2 / (8 nu) with the force alone and |V| with the wall alone."""
     y = np.linspace(0.0, width, 2001)
     return float(np.abs(force / (2.0 * nu) * y * (width - y) + wall_speed * y / width).max())
+
+
+def experiments_disagreement() -> float:
+    """How far the two dam-break experiments are from each other, measured as a run's front
+    is (``front_error_mean``): Koshizuka & Oka's front, interpolated at Martin & Moyce's
+    times T in FRONT_WINDOW_T, against Martin & Moyce's, mean relative difference (5.5 %):
+    the experiments' own scatter, the tolerance a run's front can be judged by."""
+    mm, ko = load_points("martin_moyce_front"), load_points("koshizuka_oka_front")
+    return float(relative_errors(ko[:, 0], ko[:, 1], mm, *FRONT_WINDOW_T).mean())

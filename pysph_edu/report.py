@@ -10,6 +10,7 @@ from typing import Any
 
 from .case import Case
 from .driver import CHECKPOINT_EVERY, run
+from .problems.base import verdict_line
 from .progress import say
 from .results import figures as draw_figures
 
@@ -17,6 +18,9 @@ from .results import figures as draw_figures
 def print_summary(summary: dict[str, Any], case: Case) -> None:
     """The comparison of a run with its reference, in the words of the case's problem."""
     print("\n".join(case.problem.report(summary).lines))
+    line = verdict_line(summary)
+    if line:
+        print(line)
 
 
 def run_case(case: Case, out: Path, progress: bool, resume: bool = False,

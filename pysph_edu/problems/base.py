@@ -18,6 +18,39 @@ from numpy.typing import NDArray
 from ..case import Case
 from ..progress import StageClock
 
+VERDICTS = ("within", "outside", "no reference")
+"""What a run's ``verdict`` (in summary.json) may say of its reference."""
+
+
+def verdict(measure: str, value: float | None, tolerance: float, basis: str,
+            unit: str = "") -> dict[str, Any]:
+    """A run's verdict against its reference, for summary.json: ``within`` when the figure
+    ``measure`` (its ``value``) is at most ``tolerance``, ``outside`` when it is above it, and
+    ``no reference`` when the run has no such figure (``value`` None or NaN: the comparison's
+    window was not reached). ``basis`` says where the tolerance comes from: the reference's
+    own uncertainty or the measure's noise floor, never a number fitted to a run."""
+    known = value is not None and value == value
+    said = "no reference" if not known else ("within" if value <= tolerance else "outside")
+    return {"verdict": said, "verdict_measure": measure,
+            "verdict_value": float(value) if known else None,
+            "verdict_tolerance": float(tolerance), "verdict_unit": unit,
+            "verdict_basis": basis}
+
+
+def verdict_line(summary: Mapping[str, Any]) -> str:
+    """The line a run prints for its verdict (an empty one when it has none)."""
+    if "verdict" not in summary:
+        return ""
+    s, unit = summary, summary.get("verdict_unit", "")
+    if s["verdict"] == "no reference":
+        return f"  verdict: no reference ({s['verdict_measure']}: {s['verdict_basis']})"
+    scale = 100.0 if unit == "%" else 1.0
+    relation = "<=" if s["verdict"] == "within" else ">"
+    return (f"  verdict: {s['verdict']} the reference's tolerance: {s['verdict_measure']} = "
+            f"{scale * s['verdict_value']:.4g}{unit and ' ' + unit} {relation} "
+            f"{scale * s['verdict_tolerance']:.4g}{unit and ' ' + unit} "
+            f"({s['verdict_basis']})")
+
 
 class Report(NamedTuple):
     """What a run prints: the reference's name, one line against it, and the full lines."""

@@ -31,7 +31,7 @@ from ..case import Case, CaseError, CaseInfo, length, positive, spec
 from ..kernels import kernel, support_factor
 from ..plotting import plot_channel_profiles
 from ..reference import channel_steady_speed, channel_velocity
-from .base import Report
+from .base import Report, verdict
 from .tank import (
     Constants,
     FluidNumerics,
@@ -190,6 +190,10 @@ def profile_errors(case: Case, t: float, y: NDArray, vx: NDArray) -> tuple[float
     return float(err.max()), float(np.sqrt(np.mean(err**2)))
 
 
+CHANNEL_TOLERANCE = 0.005
+"""The channels' bar, in v0 (scripts/validate_channels.py checks it at 40 across)."""
+
+
 class ChannelRun(TankRun):
     """A tank's run with the channel's box, its histories, and a stop at every compared
     time (the error there is taken at that instant)."""
@@ -301,6 +305,14 @@ class ChannelProblem(TankProblem):
 
     def export_text(self, case: Case, to: str) -> str:
         raise CaseError(f"{case.source}: a channel cannot be written for {to}")
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the largest error over the compared times is at most 0.5 % of v0: the
+        series is exact (to 1e-6 v0 as summed), so the tolerance is the verification's bar,
+        set beside a research code's (PySPH's own poiseuille: 0.67 % at 60 across)."""
+        return verdict("max_velocity_error_rel", summary.get("max_velocity_error_rel"),
+                       CHANNEL_TOLERANCE, "the verification's bar for an exact series (PySPH's "
+                       "own poiseuille: 0.67 % at 60 across)", "%")
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
         """The velocity profiles over the series at the compared times."""

@@ -23,8 +23,8 @@ from ..plotting import (
     plot_fig11,
     plot_fig14,
 )
-from ..reference import dam_break_figures
-from .base import Report
+from ..reference import dam_break_figures, experiments_disagreement
+from .base import Report, verdict
 from .tank import Tank, TankProblem, stuck_to_walls
 
 
@@ -45,6 +45,16 @@ class DamBreak(TankProblem):
     def reference(self, case: Case, tank: Tank, history: dict[str, NDArray]) -> dict[str, Any]:
         return {**dam_break_figures(case, history),
                 "particles_stuck_to_walls": stuck_to_walls(case, tank)}
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the mean front error against Martin & Moyce, with no time shift, is at
+        most what the two experiments differ by, measured the same way
+        (:func:`pysph_edu.reference.experiments_disagreement`, 5.5 %). Neither experiment gave
+        its gate's speed, and the shift that would absorb it is a fitted number: not used."""
+        return verdict("front_error_mean", summary.get("front_error_mean"),
+                       experiments_disagreement(),
+                       "the two experiments' own disagreement, Koshizuka & Oka against Martin "
+                       "& Moyce (mean over T in [0.5, 3]); no time shift", "%")
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
         """Fig. 11, Fig. 14 (the snapshots), the front and height against the experiments,

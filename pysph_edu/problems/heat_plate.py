@@ -41,9 +41,14 @@ from ..errors import BlowUp, CaseError
 from ..kernels import support_factor
 from ..plotting import plot_compare_plate, plot_error_map, plot_fig9
 from ..progress import StageClock
-from ..reference import compare_with_series, compare_with_transient, slowest_mode_stop_time
+from ..reference import (
+    compare_with_series,
+    compare_with_transient,
+    slowest_mode_stop_time,
+    stop_rule_floor,
+)
 from ..search import SEARCH_METHODS, NeighbourLists, neighbour_lists, pair_list
-from .base import Report
+from .base import Report, verdict
 
 # why a [routines] flag is not a switch of the plate (case.fixed_routines;
 # those every problem keeps are case.FIXED_STARTS, FIXED_PAIRS, FIXED_LOOP)
@@ -643,6 +648,20 @@ class HeatPlate:
 
     def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
         return plot_compare_plate(results, path)
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the mean |T_SPH - T_series| at steady state is below the steady rule's
+        noise floor (:func:`pysph_edu.reference.stop_rule_floor`: the slowest mode the rule
+        leaves behind, 0.0051 degC with the paper's numbers): the series is exact, and below
+        that floor an error measures the stop rule, not the SPH."""
+        num, geo, phys = case.numerics, case.geometry, case.physics
+        floor = stop_rule_floor(num.steady_tolerance, num.dt, geo.plate_length, phys.diffusivity)
+        steady = summary.get("stopped_by") == "accuracy"
+        return verdict("mean_abs_error", summary.get("mean_abs_error") if steady else None,
+                       floor, "the steady rule's noise floor eps L^2 / (2 pi^2 alpha dt), below "
+                       "which the error measures the stop rule" if steady else
+                       "the run stopped before steady state, where the series is the "
+                       "reference", "degC")
 
     def report(self, summary: dict[str, Any]) -> Report:
         s = summary

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from ..case import Case, CaseError
 from ..plotting import animate, plot_compare_still_tank, plot_fig11, plot_fig12
 from ..reference import hydrostatic_figures
-from .base import Report
+from .base import Report, verdict
 from .tank import Tank, TankProblem, absolute_pressure, centreline_profile
 
 
@@ -41,6 +41,15 @@ class StillTank(TankProblem):
         y_line, p_line = centreline_profile(case, tank)
         return hydrostatic_figures(case, tank.x[: tank.n_fluid, 1], absolute_pressure(case, tank),
                                    y_line, p_line, history, tank.dx)
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the rms pressure error per particle is at most the pressure across
+        half a particle, rho0 g (dx/2) in rho0 g H: the resolution to which a particle's
+        pressure can be placed (the hydrostatic reference itself is exact)."""
+        g = case.geometry
+        return verdict("pressure_rms_error", summary.get("pressure_rms_error"),
+                       0.5 * g.dx / g.column_height, "rho0 g dx/2 in rho0 g H, the pressure "
+                       "across half a particle: the resolution of a particle's pressure", "%")
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
         """Fig. 11 (the particles at t = 0), Fig. 12 (the still tank against hydrostatics)

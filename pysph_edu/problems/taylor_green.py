@@ -30,7 +30,7 @@ from .._fortran import KERNEL_IDS, KIND_REAL, core, note
 from ..case import Case, CaseError, CaseInfo, length, positive, spec
 from ..kernels import kernel, support_factor
 from ..plotting import plot_taylor_green
-from .base import Report
+from .base import Report, verdict
 from .tank import (
     Constants,
     FluidNumerics,
@@ -248,6 +248,14 @@ class TaylorGreen(TankProblem):
 
     def export_text(self, case: Case, to: str) -> str:
         raise CaseError(f"{case.source}: the vortex cannot be written for {to}")
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the L1 error of the speed is at most 0.02, what PySPH 1.0b2's best
+        scheme (EDAC) gives at nx = 50 and t = 2 (the vortex is exact: the bar is a research
+        code's, measured on this machine by benchmarks/bench_exact_peer.py)."""
+        return verdict("l1_velocity_error", summary.get("l1_velocity_error"), 0.02,
+                       "PySPH 1.0b2's EDAC at nx = 50, t = 2 (the exact vortex has no "
+                       "uncertainty of its own)")
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
         """The largest speed's decay against the exact one, and the error field at the end."""
