@@ -74,7 +74,7 @@ bench-peer: setup
 lab: setup
 	@test -x $(BIN)/jupyter-lab || $(BIN)/python -m pip install -q --disable-pip-version-check \
 		jupytext "jupyterlab>=4"
-	$(BIN)/jupyter lab notebooks/
+	$(BIN)/jupyter lab notebooks/ $(if $(filter 0,$(shell id -u)),--allow-root)
 
 lint: setup
 	$(BIN)/python -m pip install -q ruff && $(BIN)/ruff check .

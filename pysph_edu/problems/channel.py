@@ -40,6 +40,7 @@ from .tank import (
     Tank,
     TankProblem,
     TankRun,
+    check_own_walls,
     h_factor,
     rate_switches,
 )
@@ -100,11 +101,7 @@ def check_channel(case: Case) -> None:
     if reference_speed(case) <= 0:
         raise CaseError(f"{src}: physics.body_force and physics.wall_speed are both 0: nothing "
                         "drives the flow; allowed: either of them nonzero")
-    if n.boundary != "type2" or n.contour or n.pressure != "full":
-        raise CaseError(f"{src}: numerics.boundary = {n.boundary!r}, contour = {n.contour}, "
-                        f"pressure = {n.pressure!r}: a channel's walls are type II layers and "
-                        "it has no gravity; allowed: boundary = 'type2', contour = false, "
-                        "pressure = 'full'")
+    check_own_walls(case, "a channel's walls are type II layers and it has no gravity")
     reach = n.support_radius + n.skin
     if g.particles_along < 3 * reach:
         raise CaseError(f"{src}: geometry.particles_along = {g.particles_along}: the periodic "
@@ -302,9 +299,6 @@ class ChannelProblem(TankProblem):
 
     def start(self, case: Case) -> ChannelRun:
         return ChannelRun(case)
-
-    def export_text(self, case: Case, to: str) -> str:
-        raise CaseError(f"{case.source}: a channel cannot be written for {to}")
 
     def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
         """Within when the largest error over the compared times is at most 0.5 % of v0: the

@@ -295,6 +295,17 @@ def check_tank(case: Case) -> None:
                         "allowed: numerics.density = 'continuity'")
 
 
+def check_own_walls(case: Case, why: str) -> None:
+    """The rule of a problem built on the tank that makes its own walls (a channel's type II
+    layers, a periodic box's none) and has no gravity: the defaults boundary = 'type2',
+    contour = false and pressure = 'full', or one line that says ``why``."""
+    n = case.numerics
+    if n.boundary != "type2" or n.contour or n.pressure != "full":
+        raise CaseError(f"{case.source}: numerics.boundary = {n.boundary!r}, contour = "
+                        f"{n.contour}, pressure = {n.pressure!r}: {why}; allowed: boundary = "
+                        "'type2', contour = false, pressure = 'full'")
+
+
 CHECK_EVERY = 10
 """Steps between two full blow-up checks of every field (the time step is checked always)."""
 

@@ -39,6 +39,7 @@ from .tank import (
     Tank,
     TankProblem,
     TankRun,
+    check_own_walls,
     h_factor,
     rate_switches,
 )
@@ -128,11 +129,7 @@ def acoustic_dt(case: Case) -> float:
 
 def check_vortex(case: Case) -> None:
     n, src = case.numerics, case.source
-    if n.boundary != "type2" or n.contour or n.pressure != "full":
-        raise CaseError(f"{src}: numerics.boundary = {n.boundary!r}, contour = {n.contour}, "
-                        f"pressure = {n.pressure!r}: the vortex has no walls and no gravity; "
-                        "allowed: the defaults boundary = 'type2', contour = false, pressure = "
-                        "'full'")
+    check_own_walls(case, "the vortex has no walls and no gravity")
     reach = n.support_radius + n.skin
     if case.geometry.nx < 3 * reach:
         raise CaseError(f"{src}: geometry.nx = {case.geometry.nx}: the periodic box must be at "
@@ -245,9 +242,6 @@ class TaylorGreen(TankProblem):
 
     def start(self, case: Case) -> VortexRun:
         return VortexRun(case)
-
-    def export_text(self, case: Case, to: str) -> str:
-        raise CaseError(f"{case.source}: the vortex cannot be written for {to}")
 
     def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
         """Within when the L1 error of the speed is at most 0.02, what PySPH 1.0b2's best
