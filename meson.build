@@ -149,11 +149,14 @@ py.install_sources(
 py.install_sources(files('cases/heat_plate.toml', 'cases/still_tank.toml',
                          'cases/still_tank_eos.toml', 'cases/dam_break.toml',
                          'cases/poiseuille.toml', 'cases/couette.toml',
-                         'cases/taylor_green.toml'),
+                         'cases/taylor_green.toml', 'cases/dam_break_lobovsky.toml'),
                    subdir: 'pysph_edu/cases')
 py.install_sources(files('pysph_edu/data/README.md', 'pysph_edu/data/koshizuka_oka_1996_front.csv',
                          'pysph_edu/data/martin_moyce_1952_front_n2.csv',
-                         'pysph_edu/data/martin_moyce_1952_height_n2.csv'),
+                         'pysph_edu/data/martin_moyce_1952_height_n2.csv',
+                         'pysph_edu/data/lobovsky_2014_pressure_p1_3mm.csv',
+                         'pysph_edu/data/lobovsky_2014_pressure_p3_30mm.csv',
+                         'pysph_edu/data/lobovsky_2014_pressure_p4_80mm.csv'),
                    subdir: 'pysph_edu/data')
 py.install_sources(core_sources + facade, subdir: 'pysph_edu/fortran')
 py.install_sources(files('sweeps/convergence.toml', 'sweeps/boundaries.toml',

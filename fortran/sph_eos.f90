@@ -4,7 +4,7 @@ module sph_eos
   use sph_kinds, only: dp
   implicit none
   private
-  public :: tait_pressure, tait_density, tait_b, sound_speed_squared
+  public :: tait_pressure, tait_density, tait_b, sound_speed_squared, tait_elastic_energy
 
 contains
 
@@ -52,5 +52,24 @@ contains
       c2 = gamma * b / rho0 * (rho / rho0)**(gamma - 1.0_dp)
     end if
   end function sound_speed_squared
+
+  !> The elastic energy per unit mass that Eq. (8) stores in a particle compressed from
+  !> rho0 to rho, the work of its pressure, $e(\rho) = \int_{\rho_0}^{\rho} P/\rho'^2\, d\rho'$
+  !> (the energy the continuity equation and the symmetric pressure force of Eq. (6)
+  !> exchange with the kinetic energy; Monaghan 1992, sect. 3.2):
+  !> $$e(\rho) = \frac{B}{\rho_0}\left[\frac{s^{\gamma - 1} - 1}{\gamma - 1} + \frac{1}{s} - 1\right],
+  !>   \qquad s = \rho/\rho_0,$$
+  !> zero at rho0 and positive on both sides of it (a stretched particle stores energy too);
+  !> at gamma = 1 the first term is its limit, ln s.
+  pure elemental real(dp) function tait_elastic_energy(rho, rho0, b, gamma) result(e)
+    real(dp), intent(in) :: rho, rho0, b, gamma  !< density; Eq. (8)'s rho0, B, gamma
+    real(dp) :: s
+    s = rho / rho0
+    if (abs(gamma - 1.0_dp) < 1.0e-8_dp) then
+      e = b / rho0 * (log(s) + 1.0_dp / s - 1.0_dp)
+    else
+      e = b / rho0 * ((s**(gamma - 1.0_dp) - 1.0_dp) / (gamma - 1.0_dp) + 1.0_dp / s - 1.0_dp)
+    end if
+  end function tait_elastic_energy
 
 end module sph_eos

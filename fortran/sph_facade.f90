@@ -33,7 +33,9 @@ module sph_facade
                         core_artificial_viscosity => artificial_viscosity
   use sph_external, only: core_add_gravity => add_gravity, core_lennard_jones => lennard_jones
   use sph_energy, only: core_laplacian_weights => laplacian_weights, core_laplacian => laplacian, &
-                        core_temperature_rate => temperature_rate
+                        core_temperature_rate => temperature_rate, &
+                        core_fluid_energy => fluid_energy, n_budget
+  use sph_boundaries, only: core_gate_lift => gate_lift
   use sph_corrections, only: core_cspm_laplacian_weights => cspm_laplacian_weights, &
                              core_consistent_laplacian_weights => consistent_laplacian_weights
   use sph_integration, only: core_explicit_euler => explicit_euler, &
@@ -61,7 +63,7 @@ module sph_facade
   public :: cspm_gradient_matrices, pressure_acceleration_cspm, morris_viscosity
   public :: artificial_viscosity, add_gravity, lennard_jones, reflect_planes, adami_wall_state
   public :: cfl_time_step, fluid_rates, fluid_evaluate, fluid_time_steps, check_fluid_state
-  public :: particle_shifting
+  public :: particle_shifting, fluid_energy, gate_lift
 
 contains
 
@@ -770,7 +772,8 @@ contains
                               p, dvdt, drhodt, v_visc, v_half, rho_half, dt_prev, started, x0, &
                               v0, rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                               bounces, pair_steps, n_pairs, penetration, stopped, n_ran, ran, &
-                              seconds, status, period, eta2, shift, n_surface)
+                              seconds, status, period, eta2, shift, n_surface, work, lifted, &
+                              gate, gate_law, gate_scale, gate_top)
     integer, intent(in) :: dim, n, n_fluid, leapfrog, continuity, grid, n_searched, n_sph
     integer, intent(in) :: fused, n_sw, kernel_id, check_on, n_planes, reflecting, n_steps, n_ran
     integer, intent(in) :: switches(n_sw)
@@ -796,6 +799,17 @@ contains
     !f2py real(dp) optional, intent(in) :: eta2 = 0.01
     real(dp), intent(in) :: period(dim)  !< L per direction, 0: not periodic (the default)
     !f2py real(dp) optional, intent(in), dimension(dim), depend(dim) :: period = 0
+    real(dp), intent(in out) :: work(5)  !< the energy budget's work (sph_energy's order)
+    real(dp), intent(in out) :: lifted          !< the gate's lift now, m
+    !f2py intent(in,out) :: work, lifted
+    integer, intent(in) :: gate(2)      !< the gate's wall particles, first and last (0: none)
+    !f2py integer optional, intent(in), dimension(2) :: gate = 0
+    integer, intent(in) :: gate_law     !< sph_boundaries' gate_none, gate_measured, gate_constant
+    !f2py integer optional, intent(in) :: gate_law = 0
+    real(dp), intent(in) :: gate_scale(3)  !< the measured law's length and time scales, a speed
+    !f2py real(dp) optional, intent(in), dimension(3) :: gate_scale = 1
+    real(dp), intent(in) :: gate_top    !< the highest lift, m
+    !f2py real(dp) optional, intent(in) :: gate_top = 0
     logical :: begun
     stopped = 0
     n_surface = 0
@@ -807,6 +821,10 @@ contains
     if (status /= status_ok) return
     begun = started /= 0
     if (status == status_ok .and. .not. (skin >= 0.0_dp)) status = status_bad_argument
+    if (status == status_ok .and. gate(1) /= 0 .and. (gate(1) <= n_fluid .or. gate(2) < gate(1) &
+        .or. gate(2) > n_sph .or. gate_law < 0 .or. gate_law > 2 .or. &
+        .not. (all(gate_scale(1:2) > 0.0_dp) .and. gate_scale(3) >= 0.0_dp .and. &
+               gate_top >= 0.0_dp))) status = status_bad_argument
     if (status /= status_ok) return
     call core_fluid_time_steps(leapfrog /= 0, continuity /= 0, grid /= 0, r_cut, skin, n_searched, &
                                n_sph, fused /= 0, switches /= 0, kernel_id, n_fluid, h, c0, &
@@ -817,7 +835,8 @@ contains
                                drhodt, v_visc, v_half, rho_half, dt_prev, begun, x0, v0, &
                                rho0_step, n_steps, t, steps, dt_taken, dt_limits, dt_range, &
                                bounces, pair_steps, n_pairs, penetration, stopped, ran, seconds, &
-                               status, period, eta2, shift, n_surface)
+                               status, period, eta2, shift, n_surface, work, gate, gate_law, &
+                               gate_scale, gate_top, lifted)
     started = merge(1, 0, begun)
   end subroutine fluid_time_steps
 
@@ -874,5 +893,44 @@ contains
     integer, intent(out) :: limit
     call core_cfl_time_step(courant, h, c0, nu, v, dvdt, dt, limit)
   end subroutine cfl_time_step
+
+  !> The energy of the fluid particles 1 .. n_fluid (sph_energy::fluid_energy): kinetic,
+  !> potential (in the gravity g) and elastic (Eq. 8's), J per metre of depth.
+  subroutine fluid_energy(dim, n, n_fluid, g, x, v, m, rho, rho0, b, gamma, kinetic, potential, &
+                          elastic, status)
+    integer, intent(in) :: dim, n, n_fluid
+    real(dp), intent(in) :: g(dim), x(dim, n), v(dim, n), m(n), rho(n), rho0, b, gamma
+    real(dp), intent(out) :: kinetic, potential, elastic
+    integer, intent(out) :: status
+    kinetic = 0.0_dp
+    potential = 0.0_dp
+    elastic = 0.0_dp
+    status = status_ok
+    if (n_fluid < 0 .or. n_fluid > n .or. n_budget /= 5 .or. .not. (rho0 > 0.0_dp)) then
+      status = status_bad_argument
+      return
+    end if
+    call core_fluid_energy(n_fluid, g, x, v, m, rho, rho0, b, gamma, kinetic, potential, elastic)
+  end subroutine fluid_energy
+
+  !> A gate's lift and its speed at the times t (sph_boundaries::gate_lift).
+  subroutine gate_lift(law, length, time, speed, top, n, t, lift, rate, status)
+    integer, intent(in) :: law, n
+    real(dp), intent(in) :: length, time, speed, top, t(n)
+    real(dp), intent(out) :: lift(n), rate(n)
+    integer, intent(out) :: status
+    integer :: k
+    lift = 0.0_dp
+    rate = 0.0_dp
+    status = status_ok
+    if (law < 0 .or. law > 2 .or. .not. (length > 0.0_dp .and. time > 0.0_dp .and. &
+        speed >= 0.0_dp .and. top >= 0.0_dp)) then
+      status = status_bad_argument
+      return
+    end if
+    do k = 1, n
+      call core_gate_lift(law, length, time, speed, top, t(k), lift(k), rate(k))
+    end do
+  end subroutine gate_lift
 
 end module sph_facade

@@ -10,8 +10,9 @@ module sph_integration
   use sph_search, only: pair_store, search_pairs
   use sph_external, only: lennard_jones_candidates
   use sph_boundaries, only: reflect_planes, plane_depth, periodic_image, periodic_factors, &
-                            wrap_periodic
+                            wrap_periodic, gate_lift
   use sph_momentum, only: fluid_rates, n_switches, n_terms
+  use sph_energy, only: fluid_energy, n_budget
   use sph_shifting, only: particle_shifting
   implicit none
   private
@@ -297,7 +298,8 @@ contains
                               drhodt, v_visc, v_half, rho_half, &
                               dt_prev, started, x0, v0, rho0_step, n_steps, t, steps, dt_taken, &
                               dt_limits, dt_range, bounces, pair_steps, n_pairs, penetration, &
-                              stopped, ran, seconds, status, period, eta2, shift, n_surface)
+                              stopped, ran, seconds, status, period, eta2, shift, n_surface, &
+                              work, gate, gate_law, gate_scale, gate_top, lifted)
     logical, intent(in) :: use_leapfrog, continuity, grid, fused, check
     real(dp), intent(in) :: r_cut                       !< support radius k*h
     real(dp), intent(in) :: skin                        !< the list holds pairs within r_cut + skin
@@ -335,14 +337,19 @@ contains
     real(dp), intent(in) :: eta2                        !< eta^2/h^2 of the Morris term
     real(dp), intent(in) :: shift                       !< A of the shifting (0: none)
     integer, intent(out) :: n_surface                   !< not shifted at the last step
+    real(dp), intent(inout) :: work(n_budget)           !< the budget's work, accumulated, J
+    integer, intent(in) :: gate(2), gate_law            !< the gate's particles, its law
+    real(dp), intent(in) :: gate_scale(3), gate_top     !< length, time scales, speed; top
+    real(dp), intent(inout) :: lifted                   !< the gate's lift now, m
     type(pair_store) :: store
     type(planes_t) :: walls
     real(dp), allocatable :: x_listed(:, :)             ! the fluid's positions at the search
     logical :: listed
     integer :: k, limit, nf, n_lj, ran_now(n_terms)
     integer(int64) :: tick0, tick1, rate
-    real(dp) :: dt, largest_shift
+    real(dp) :: dt, largest_shift, power(n_budget), e_before(3), e_after(3), lift_listed
     nf = n_fluid
+    lift_listed = lifted
     n_surface = 0
     stopped = stop_steps
     status = status_ok
@@ -368,6 +375,7 @@ contains
       dt_range = [min(dt_range(1), dt), max(dt_range(2), dt)]
       dt = min(dt, t_end - t)
       if (use_leapfrog) then
+        call move_gate(t)
         call evaluate()
         if (status /= status_ok) return
         call leapfrog(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), rho(:nf), &
@@ -375,15 +383,19 @@ contains
       else
         call predictor(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), rho(:nf), &
                        drhodt(:nf), x0, v0, rho0_step, bounces)
+        call move_gate(t + 0.5_dp * dt)
         call evaluate()
         if (status /= status_ok) return
         call predictor_corrector(dt, continuity, walls, x(:, :nf), v(:, :nf), dvdt(:, :nf), &
                                  rho(:nf), drhodt(:nf), x0, v0, rho0_step, bounces)
       end if
+      work(1:4) = work(1:4) + power(1:4) * dt
       ! the particle shifting (Lind et al. 2012; sph_shifting), on a list that is still valid
       if (shift > 0.0_dp) then
         call listed_pairs()
         if (status /= status_ok) return
+        call fluid_energy(nf, g_body, x, v, m, rho, rho0, b, gamma, e_before(1), e_before(2), &
+                          e_before(3))
         if (use_leapfrog) then
           call particle_shifting(kernel_id, nf, h, shift, x(:, :n_sph), v(:, :n_sph), m, rho, &
                                  store%pair_i(:store%n_near), store%pair_j(:store%n_near), &
@@ -394,12 +406,16 @@ contains
                                  period, largest_shift, n_surface, status)
         end if
         if (status /= status_ok) return
+        call fluid_energy(nf, g_body, x, v, m, rho, rho0, b, gamma, e_after(1), e_after(2), &
+                          e_after(3))
+        work(5) = work(5) + sum(e_after) - sum(e_before)
       end if
       ! 2 periodic directions: a fluid particle that left the box comes back through the
       !   opposite side (the kept pair list stays valid: pairs see the nearest image)
       call wrap_periodic(period, x(:, :nf))
       steps = steps + 1
       t = t + dt
+      call move_gate(t)                   ! the state at t: the gate where its law puts it
       dt_taken = dt
       pair_steps = pair_steps + real(n_pairs, dp)
       penetration = max(penetration, plane_depth(walls%normal, walls%offset, x(:, :nf)))
@@ -432,7 +448,7 @@ contains
                        store%pair_j(top - store%n_far + 1:top - store%n_far + n_lj), &
                        store%w(:store%n_near), &
                        store%f(:store%n_near), dvdt, drhodt, v_visc, ran_now, within, status, &
-                       period, eta2)
+                       period, eta2, power)
       call system_clock(e2)
       seconds(1) = seconds(1) + real(e1 - e0, dp) / real(rate, dp)
       seconds(2) = seconds(2) + real(e2 - e1, dp) / real(rate, dp)
@@ -446,11 +462,13 @@ contains
     !> unseen). The walls move along themselves only (a lattice that stays the same).
     subroutine listed_pairs()
       integer :: top
-      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin, period)) then
+      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * skin, period) .or. &
+          abs(lifted - lift_listed) > 0.5_dp * skin) then
         call search_pairs(store, grid, x(:, :n_searched), r_cut + skin, n_fluid, n_sph, status, &
                           period)
         if (status /= status_ok) return
         x_listed = x(:, :nf)
+        lift_listed = lifted
         listed = .true.
         top = size(store%pair_i)  ! the search may have grown the list
         ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
@@ -458,6 +476,21 @@ contains
                                       store%pair_j(top - store%n_far + 1:), n_lj, period)
       end if
     end subroutine listed_pairs
+
+    !> The gate's particles where its law puts them at time t_now, with its velocity.
+    subroutine move_gate(t_now)
+      real(dp), intent(in) :: t_now
+      real(dp) :: lift, rate
+      integer :: dim
+      if (gate(1) == 0) return
+      dim = size(x, 1)
+      call gate_lift(gate_law, gate_scale(1), gate_scale(2), gate_scale(3), gate_top, t_now, &
+                     lift, rate)
+      x(dim, gate(1):gate(2)) = x(dim, gate(1):gate(2)) + (lift - lifted)
+      v(:, gate(1):gate(2)) = 0.0_dp
+      v(dim, gate(1):gate(2)) = rate
+      lifted = lift
+    end subroutine move_gate
   end subroutine fluid_time_steps
 
 end module sph_integration

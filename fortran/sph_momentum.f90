@@ -35,6 +35,7 @@ module sph_momentum
                         pressure_pair, artificial_viscosity_pair, morris_pair, apply_cspm
   use sph_external, only: add_gravity, lennard_jones
   use sph_search, only: pair_store, search_pairs
+  use sph_energy, only: dissipation_power, wall_power, n_budget
   implicit none
   private
   public :: fluid_rates, momentum_balance, fluid_evaluate
@@ -84,7 +85,7 @@ contains
   subroutine fluid_rates(fused, switch, kernel_id, n_fluid, h, c0, rho0, b, gamma, g, &
                               g_body, av_alpha, av_beta, nu, delta, volume, w_self, lj_d, lj_r0, &
                               x, v, m, rho, p, pair_i, pair_j, lj_i, lj_j, w, f, dvdt, drhodt, &
-                              v_visc, ran, n_within, status, period, eta2)
+                              v_visc, ran, n_within, status, period, eta2, power)
     logical, intent(in) :: fused                      !< one pass (true) or one loop per term
     logical, intent(in) :: switch(n_switches)         !< sw_summation ... sw_momentum
     integer, intent(in) :: kernel_id                  !< sph_kernels identifier
@@ -110,7 +111,11 @@ contains
     integer, intent(out) :: status                            !< status_no_memory, or ok
     real(dp), contiguous, intent(in) :: period(:)             !< L per direction (0: not periodic)
     real(dp), intent(in) :: eta2                              !< eta^2/h^2 of the Morris term
+    !> the power of the terms that are not conservative at this state, in the order of
+    !> sph_energy's budget (the shifting's entry, not a rate, is 0 here)
+    real(dp), intent(out), optional :: power(n_budget)
     real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
+    real(dp), allocatable :: a_lj(:, :)
     real(dp), allocatable :: fresh(:), l_mat(:, :, :), c2(:)
     logical :: continuity, surface
     integer :: n, dim, a
@@ -240,6 +245,25 @@ contains
     if (switch(sw_gravity)) ran(13) = 1
     if (size(lj_i) > 0) ran(14) = 1
     if (switch(sw_momentum)) ran(15) = 1
+    ! 9 the energy budget: what the dissipative terms and the walls do to the fluid's energy
+    if (present(power)) then
+      power = 0.0_dp
+      call dissipation_power(n_fluid, m, v, rho, p, acc_av, acc_mv, acc_d, power(1), power(2), &
+                             power(3))
+      if (.not. switch(sw_momentum)) power(1:2) = 0.0_dp  ! the accelerations are not applied
+      if (switch(sw_walls)) power(4) = wall_power(kernel_id, n_fluid, h, x, v, m, rho, p, &
+                                                  pair_i, pair_j, period)
+      if (size(lj_i) > 0 .and. switch(sw_momentum)) then
+        allocate (a_lj(dim, n), stat=status)
+        status = allocation_status(status)
+        if (status /= status_ok) return
+        a_lj = 0.0_dp
+        call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, a_lj, period)
+        do a = 1, n_fluid
+          power(4) = power(4) + m(a) * sum(v(:, a) * a_lj(:, a))
+        end do
+      end if
+    end if
     status = status_ok
   end subroutine fluid_rates
 

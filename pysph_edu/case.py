@@ -108,6 +108,58 @@ OUTPUT_FORMATS = ("npz", "vtk", "both")
 SECTION_NAMES = ("case", "geometry", "physics", "numerics", "output", "routines")
 """The sections of every case, in a case file's order; a problem gives a dataclass for each."""
 
+PROBES_MOST = 16
+"""The most pressure probes a case may name (``[[probes]]``)."""
+
+PROBE_SOURCES = ("fluid", "wall")
+"""Where a probe's pressure comes from: interpolated from the fluid (Shepard-normalised,
+Eq. 4) or from the type II wall particle nearest it (its pressure, Adami et al.'s)."""
+
+
+@dataclass(frozen=True)
+class Probe:
+    """A point whose pressure a run writes as a time series: ``[[probes]]`` in a case file
+    (name, x, y in m; ``from`` = "fluid" or "wall")."""
+
+    name: str
+    x: float
+    y: float
+    source: str = "fluid"
+
+
+def _probes(raw: Any, source: str) -> tuple[Probe, ...]:
+    """The ``[[probes]]`` of a case's data, checked: a list of tables with a unique safe
+    name, finite x and y, and where the pressure comes from."""
+    if not isinstance(raw, list) or not all(isinstance(r, Mapping) for r in raw):
+        raise CaseError(f"{source}: probes must be tables, each written [[probes]] with name, "
+                        "x and y")
+    if len(raw) > PROBES_MOST:
+        raise CaseError(f"{source}: {len(raw)} probes; allowed at most {PROBES_MOST}")
+    probes: list[Probe] = []
+    for k, r in enumerate(raw, 1):
+        where = f"{source}: probe {k}"
+        unknown = [key for key in r if key not in ("name", "x", "y", "from")]
+        if unknown:
+            raise CaseError(f"{where}: unknown key {_shown(str(unknown[0]))}; allowed: name, x, "
+                            "y, from")
+        for key in ("name", "x", "y"):
+            if key not in r:
+                raise CaseError(f"{where}: no {key}; a probe is name, x and y (m)")
+        name = r["name"]
+        if not isinstance(name, str) or not is_safe_name(name):
+            raise CaseError(f"{where}: name = {name!r}: allowed {NAME_RULE}")
+        if any(q.name == name for q in probes):
+            raise CaseError(f"{where}: name {name!r} is given twice")
+        x = _coerce(r["x"], float, f"{where} ({name}).x")
+        y = _coerce(r["y"], float, f"{where} ({name}).y")
+        src = r.get("from", "fluid")
+        if src not in PROBE_SOURCES:
+            raise CaseError(f"{where} ({name}).from = {src!r}: allowed values are "
+                            + ", ".join(PROBE_SOURCES))
+        probes.append(Probe(name=name, x=x, y=y, source=src))
+    return tuple(probes)
+
+
 MOST_STEPS = 10**9
 """The most time steps a run may ask for (t_end over the time step)."""
 
@@ -251,6 +303,9 @@ class Case:
     numerics: Any
     output: Any
     routines: Any
+    probes: tuple = ()
+    """The pressure probes of ``[[probes]]`` (:class:`Probe`; a problem whose ``probes`` is
+    true takes them)."""
     source: str = "<defaults>"
     problem: Any = field(default=None, compare=False, repr=False)
 
@@ -265,7 +320,16 @@ class Case:
         return build_case(data, self.source, self.problem)
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
-        """The case as nested plain data, as written to ``summary.json``."""
+        """The case as nested plain data, as written to ``summary.json`` (``probes``, a list of
+        tables as a case file writes them, only when there are some)."""
+        data: dict[str, Any] = {s: dataclasses.asdict(getattr(self, s)) for s in SECTION_NAMES}
+        if self.probes:
+            data["probes"] = [{"name": q.name, "x": q.x, "y": q.y, "from": q.source}
+                              for q in self.probes]
+        return data
+
+    def sections(self) -> dict[str, dict[str, Any]]:
+        """The keys of the six sections alone, as plain data (``as_dict`` less the probes)."""
         return {s: dataclasses.asdict(getattr(self, s)) for s in SECTION_NAMES}
 
 
@@ -348,7 +412,14 @@ def build_case(data: Mapping[str, Any], source: str, problem: Any,
     [routines] flags and ``problem.check``."""
     SECTIONS = problem.sections  # noqa: N806 - the schema of this problem
     data = upgrade(data, source, problem)
-    unknown = [s for s in data if s not in SECTIONS]
+    probes: tuple[Probe, ...] = ()
+    takes_probes = bool(getattr(problem, "probes", False))
+    if "probes" in data:
+        if not takes_probes:
+            raise CaseError(f"{source}: [[probes]]: problem {getattr(problem, 'name', '?')} "
+                            "takes no pressure probes (the tanks do)")
+        probes = _probes(data["probes"], source)
+    unknown = [s for s in data if s not in SECTIONS and s != "probes"]
     for s in unknown:
         near = difflib.get_close_matches(s, list(SECTIONS), n=1)
         hint = f"; did you mean [{near[0]}]?" if near else ""
@@ -386,7 +457,7 @@ def build_case(data: Mapping[str, Any], source: str, problem: Any,
     info = data.get("case")
     if not isinstance(info, Mapping) or "name" not in info:
         raise CaseError(needs(source))
-    case = Case(source=source, problem=problem, **built)
+    case = Case(source=source, problem=problem, probes=probes, **built)
     for name, (value, why) in fixed_routines(SECTIONS).items():
         if getattr(case.routines, name) != value:
             raise CaseError(f"{source}: routines.{name} = {str(not value).lower()}: fixed "

@@ -128,7 +128,7 @@ def cmd_keys(args: argparse.Namespace) -> int:
         return 0
     if args.case:  # one case: its own values beside the schema's
         case = load_case(args.case, _overrides(args.set))
-        values = {f"{section}.{key}": value for section, keys in case.as_dict().items()
+        values = {f"{section}.{key}": value for section, keys in case.sections().items()
                   for key, value in keys.items()}
         print(f"== {case.name} ({case.source}, problem {case.case.problem})")
         print(f"{'key':<34} {'value':<24} {'unit':<8} {'default':<20} meaning")
@@ -365,7 +365,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     base = load_case(args.case, _overrides(args.set))
     key, value = (parse_override(args.toggle) if "=" in args.toggle else (args.toggle, None))
     if value is None:  # a switch: a routine of [routines] first, then any true/false key
-        current = base.as_dict()
+        current = base.sections()
         section = "routines" if key in current["routines"] else \
             next((s for s, d in current.items() if key in d), None)
         if section is None or not isinstance(current[section][key], bool):

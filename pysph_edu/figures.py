@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -425,7 +426,7 @@ def _overrides_text(name: str, overrides: dict[str, Any]) -> str:
     """What a figure run changes from its case file, as 'dx = 0.02 (the case file: 0.01)'."""
     if not overrides:
         return ""
-    plain = load_case(name).as_dict()
+    plain = load_case(name).sections()
     parts = []
     for key, value in overrides.items():
         was = next((d[key] for d in plain.values() if key in d), None)
@@ -456,4 +457,12 @@ def _run_caption(name: str, file: str, s: dict[str, Any]) -> str:
                  "& Moyce best (their gate took time to lift)") if shift is not None else ""
         return ("Dam break against Martin & Moyce (1952) and Koshizuka & Oka (1996): surge front "
                 f"and residual column height, with the instant release as run{after}.")
+    if file.startswith("energy_budget"):
+        return ("The energy budget: kinetic, potential and elastic energy (Eq. 8) against the "
+                "work of the artificial viscosity, the density diffusion and the walls; the "
+                "residual E - E0 less that work is at most "
+                f"{100 * s.get('energy_residual_max_rel', math.nan):.3f} % of the potential "
+                "energy released (the time integration's error).")
+    if file.startswith("wall_pressure"):
+        return "The pressure at each probe of the case over t* = t sqrt(g/H)."
     return f"Animation: {name}, coloured by speed."

@@ -6,6 +6,7 @@ A library: each problem (:mod:`pysph_edu.problems`) says which of them are its f
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -287,9 +288,13 @@ def plot_fig14(result: Any, path: str | Path | None, colour: str = "p") -> Any:
     vmax = max((float(np.percentile(v, 99)) for v in values), default=1.0) or 1.0
     highest = max((float(f["x"][:nf, 1].max()) for f in frames), default=0.0)
     top = min(case.geometry.tank_height, max(1.1 * highest, 1.2 * case.geometry.column_height))
+    first, last = getattr(result.tank, "gate", (0, 0))
     for k, (ax, fr, val) in enumerate(zip(axes[0], frames, values, strict=False)):
         sc = ax.scatter(fr["x"][:nf, 0], fr["x"][:nf, 1], s=0.6, c=val, cmap="viridis",
                         vmin=0, vmax=vmax)
+        if first and fr["x"].shape[0] >= last:  # the gate, where its law has lifted it
+            gate = fr["x"][first - 1:last]
+            ax.scatter(gate[:, 0], gate[:, 1], s=0.6, marker="s", color="0.45")
         _tank_axes(ax, case)
         ax.set_ylim(-0.02, top)
         ax.set_title(f"t = {fr['t']:.2f} s")
@@ -298,8 +303,26 @@ def plot_fig14(result: Any, path: str | Path | None, colour: str = "p") -> Any:
             ax.tick_params(labelleft=False)
     label = "P (Pa)" if colour == "p" else "|v| (m/s)"
     fig.colorbar(sc, ax=axes[0].tolist(), label=label, shrink=0.8)
-    fig.suptitle(f"Fig. 14: dam break, {nf} fluid particles, {case.numerics.kernel}")
+    fig.suptitle(f"Fig. 14: dam break, {nf} fluid particles, {case.numerics.kernel}"
+                 + (f"; {gate_label(case)}" if hasattr(case.geometry, "gate") else ""))
     return save_figure(fig, path)
+
+
+GATE_LABELS = {
+    "instant": "instant release (no gate, the paper's)",
+    "measured": "gate lifted as Liao et al. (2015) measured",
+    "froude": "gate lifted as Liao et al. (2015) measured, Froude-scaled",
+    "constant": "gate lifted at {speed:g} m/s",
+}
+"""How each of a dam break's gate laws (geometry.gate) is named on its figures."""
+
+
+def gate_label(case: Any) -> str:
+    """How a dam break's column was let go, as its figures say it (geometry.gate)."""
+    geo = case.geometry
+    if not hasattr(geo, "gate"):
+        return GATE_LABELS["instant"]
+    return GATE_LABELS[geo.gate].format(speed=geo.gate_speed)
 
 
 def plot_dam_break_comparison(result: Any, path: str | Path | None) -> Any:
@@ -310,7 +333,11 @@ def plot_dam_break_comparison(result: Any, path: str | Path | None) -> Any:
     big_t = hist["t"] * np.sqrt(2 * g / a)
     tau = hist["t"] * np.sqrt(g / a)
     fig, (ax_z, ax_h) = subplots(1, 2, figsize=(12, 4.6))
-    ax_z.plot(big_t, hist["front"] / a, "-", label="pysph-edu, instant release")
+    label = gate_label(case)
+    ax_z.plot(big_t, hist["front"] / a, "-", label=f"pysph-edu tip front, {label}")
+    if "depth_front" in hist:
+        ax_z.plot(big_t, hist["depth_front"] / a, "-", color="tab:green",
+                  label=f"depth front, h* = {s.get('front_depth_m', math.nan) / a:.3g} a")
     if "front_best_shift_T" in s:  # the experiments' gate took time to lift: one shift of T
         shift = s["front_best_shift_T"]
         ax_z.plot(big_t + shift, hist["front"] / a, "--", color="tab:blue", alpha=0.7,
@@ -584,4 +611,67 @@ def plot_taylor_green(result: Any, exact_velocity: Any, path: str | Path | None)
     ax_map.set_xlabel("x (m)")
     ax_map.set_ylabel("y (m)")
     ax_map.set_title(f"speed error at t = {result.summary['t_end']:.3g} s", fontsize=10)
+    return save_figure(fig, path)
+
+
+def plot_energy_budget(result: Any, path: str | Path | None) -> Any:
+    """The energy budget over time: the kinetic, potential and elastic energy (each from its
+    start), the work of each term that is not conservative, and the residual E - E0 less
+    that work (what the budget cannot explain: the time integration's error), all in the
+    potential energy released."""
+    hist, s = result.history, result.summary
+    t = hist["t"]
+    released = s.get("energy_released") or 1.0
+    fig, (ax, ax_r) = subplots(1, 2, figsize=(12, 5.2))
+    for key, label in (("kinetic_energy", "kinetic"), ("potential_energy", "potential"),
+                       ("elastic_energy", "elastic (Eq. 8)")):
+        ax.plot(t, (hist[key] - hist[key][0]) / released, label=label)
+    for key in sorted(k for k in hist if k.startswith("work_")):
+        if np.any(hist[key] != 0.0):
+            ax.plot(t, hist[key] / released, "--", label=f"work of {key[5:].replace('_', ' ')}")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("energy / potential energy released")
+    ax.set_title("the energy budget, each from its start", fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8)  # off the data
+    ax.grid(True, alpha=0.3)
+    ax_r.plot(t, hist["energy_residual"] / released, color="tab:red")
+    ax_r.axhline(0.0, color="0.5", lw=0.8)
+    ax_r.set_xlabel("t (s)")
+    ax_r.set_ylabel("(E - E0 - work) / released")
+    ax_r.set_title(f"residual: largest {100 * s.get('energy_residual_max_rel', math.nan):.3f} "
+                   "% of the released potential energy", fontsize=10)
+    ax_r.grid(True, alpha=0.3)
+    return save_figure(fig, path)
+
+
+def plot_probes(result: Any, path: str | Path | None) -> Any:
+    """Each probe's pressure p* = p/(rho0 g H) over t* = t sqrt(g/H), beside Lobovsky et al.'s
+    (2014) sensor of the same name when the tank has their shape."""
+    from .reference import DATA_FILES
+
+    case, hist, s = result.case, result.history, result.summary
+    geo, phys = case.geometry, case.physics
+    t_star = hist["t"] * np.sqrt(phys.gravity / geo.column_height)
+    scale = phys.rho0 * phys.gravity * geo.column_height
+    probes = list(case.probes)
+    fig, axes = subplots(len(probes), 1, figsize=(9, 2.6 * len(probes) + 0.6), squeeze=False,
+                         sharex=True)
+    for ax, q in zip(axes[:, 0], probes, strict=False):
+        ax.plot(t_star, hist[f"probe_{q.name}"] / scale, "-", lw=0.9,
+                label=f"pysph-edu, {q.name} at y = {1000 * q.y:g} mm (from the {q.source})")
+        row = s.get("probes", {}).get(q.name, {})
+        if "impact_time_error" in row and f"lobovsky_{q.name}" in DATA_FILES:
+            exp = load_points(f"lobovsky_{q.name}")
+            exp = exp[np.argsort(exp[:, 0])]
+            ax.plot(exp[:, 0], exp[:, 1], "k.", ms=3, label="Lobovsky et al. (2014)")
+            ax.set_title(f"{q.name}: impact {row['impact_time']:.2f} (exp. "
+                         f"{row['impact_time_experiment']:.2f}), plateau {row['plateau']:.3f} "
+                         f"(exp. {row['plateau_experiment']:.3f}), peak {row['peak']:.2f} "
+                         f"(exp. {row['peak_experiment']:.2f})", fontsize=9)
+        ax.axvspan(4.0, 6.0, color="0.92", zorder=0)
+        ax.set_ylabel("p* = p / (ρ g H)")
+        ax.legend(fontsize=8, loc="upper left")
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("t* = t sqrt(g/H)")
+    fig.suptitle(f"wall pressure; {gate_label(case)}", fontsize=10)
     return save_figure(fig, path)

@@ -36,6 +36,19 @@ reflected from the far wall comes back near tau = 4.9."""
 FRONT_WINDOW_T = (0.5, 3.0)
 """The front is compared over T = t sqrt(2g/a) in this window."""
 
+LATE_SLOPE_WINDOW_T = (1.5, 3.0)
+"""The late slope dZ/dT of a front is fitted over this window (Martin & Moyce's: 1.38)."""
+
+FRONT_DEPTH = 0.05
+"""h* of the depth front, in column widths a (output.front_depth's default)."""
+
+LOBOVSKY_SHAPE = (2.0, 1.61 / 0.3)
+"""Lobovsky et al.'s (2014) column length and tank length in column heights H: the shape
+their pressures, in t* = t sqrt(g/H) and p* = p/(rho g H), hold for."""
+
+PLATEAU_WINDOW = (4.0, 6.0)
+"""The plateau of a wall pressure after the impact: its mean over t* in this window."""
+
 
 def plate_series(
     x: ArrayLike,
@@ -290,6 +303,9 @@ DATA_FILES = {
     "martin_moyce_front": "martin_moyce_1952_front_n2.csv",
     "martin_moyce_height": "martin_moyce_1952_height_n2.csv",
     "koshizuka_oka_front": "koshizuka_oka_1996_front.csv",
+    "lobovsky_P1": "lobovsky_2014_pressure_p1_3mm.csv",
+    "lobovsky_P3": "lobovsky_2014_pressure_p3_30mm.csv",
+    "lobovsky_P4": "lobovsky_2014_pressure_p4_80mm.csv",
 }
 """The tabulated points shipped with the package (sources in each file's header)."""
 
@@ -370,6 +386,11 @@ def dam_break_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
             "front_error_max_after_shift": float(e_shift.max()),
             "front_error_mean_koshizuka_oka": float(ko.mean()),
         })
+    if big_t[-1] >= hi and "depth_front" in hist:
+        # the validation report: the depth front under the issue's names, the tip beside it
+        figures.update(front_validation(big_t, hist["depth_front"] / a))
+        figures.update({f"{k}_tip": v for k, v in front_validation(big_t, z).items()
+                        if not k.startswith("mark_T_experiment") and k != "mark_Z"})
     if tau[-1] >= HEIGHT_WINDOW_TAU:
         sel = mm_height[:, 0] <= HEIGHT_WINDOW_TAU
         hh = np.interp(mm_height[sel, 0], tau, height)
@@ -378,6 +399,8 @@ def dam_break_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
                         "height_error_max": float(rel.max()),
                         "height_window_tau": HEIGHT_WINDOW_TAU})
     figures["front_raw"] = thin(np.column_stack([hist["t"], hist["front"]]))
+    if "depth_front" in hist:
+        figures["depth_front_raw"] = thin(np.column_stack([hist["t"], hist["depth_front"]]))
     figures["height_raw"] = thin(np.column_stack([hist["t"], hist["height"]]))
     figures["kinetic_energy_raw"] = thin(np.column_stack([hist["t"], hist["kinetic_energy"]]))
     return figures
@@ -436,3 +459,205 @@ def experiments_disagreement() -> float:
     the experiments' own scatter, the tolerance a run's front can be judged by."""
     mm, ko = load_points("martin_moyce_front"), load_points("koshizuka_oka_front")
     return float(relative_errors(ko[:, 0], ko[:, 1], mm, *FRONT_WINDOW_T).mean())
+
+
+# ------------------------------------------------------------ the dam break's measures
+
+
+def water_depth(x: NDArray, volume: NDArray, kernel_name: str, h: float, width: float,
+                dx: float) -> tuple[NDArray, NDArray]:
+    """The water depth along the bed, the fluid's volume per unit length smoothed by the
+    kernel in one dimension: d(x) = sum_a V_a W_1(x - x_a, h), with V_a = m_a / rho_a.
+
+    The volumes are shared between the two nearest points of a grid dx/8 apart
+    (cloud in cell), which is then convolved with W_1 sampled on it: second order in the
+    grid, exact for the total volume. Returns the grid over [0, width] and d there (m).
+    """
+    from .kernels import kernel  # the Fortran kernel, in one dimension
+
+    step = dx / 8.0
+    n = int(math.ceil(width / step)) + 1
+    grid = np.arange(n) * step
+    s = np.clip(x / step, 0.0, n - 1.000001)
+    i = np.floor(s).astype(np.int64)
+    frac = s - i
+    deposit = np.bincount(i, volume * (1.0 - frac), minlength=n) + np.bincount(
+        i + 1, volume * frac, minlength=n)
+    reach = int(math.ceil(support_reach(kernel_name) * h / step))
+    offsets = np.arange(-reach, reach + 1) * step
+    w, _ = kernel(kernel_name, np.abs(offsets), h, 1)
+    return grid, np.convolve(deposit, w, mode="same")
+
+
+def support_reach(kernel_name: str) -> float:
+    """The kernel's support radius in smoothing lengths (k of kh)."""
+    from .kernels import support_factor
+
+    return float(support_factor(kernel_name))
+
+
+def depth_front(grid: NDArray, depth: NDArray, h_star: float) -> float:
+    """The largest x where the water depth reaches h_star, linearly between the grid's
+    points (0 if it reaches it nowhere)."""
+    above = np.flatnonzero(depth >= h_star)
+    if above.size == 0:
+        return 0.0
+    k = int(above[-1])
+    if k + 1 >= grid.size:
+        return float(grid[k])
+    d0, d1 = depth[k], depth[k + 1]
+    return float(grid[k] + (grid[k + 1] - grid[k]) * (d0 - h_star) / (d0 - d1))
+
+
+def mark_times(big_t: NDArray, z: NDArray, marks: NDArray) -> NDArray:
+    """The first T at which the front z(T) reaches each mark Z_k, linearly between the
+    records (NaN for a mark it never reaches)."""
+    out = np.full(len(marks), math.nan)
+    for k, mark in enumerate(marks):
+        hit = np.flatnonzero(z >= mark)
+        if hit.size == 0:
+            continue
+        j = int(hit[0])
+        if j == 0:
+            out[k] = big_t[0]
+            continue
+        z0, z1 = z[j - 1], z[j]
+        out[k] = big_t[j - 1] + (big_t[j] - big_t[j - 1]) * (mark - z0) / (z1 - z0)
+    return out
+
+
+def late_slope(big_t: NDArray, z: NDArray, lo: float = LATE_SLOPE_WINDOW_T[0],
+               hi: float = LATE_SLOPE_WINDOW_T[1]) -> float:
+    """dZ/dT fitted by least squares over T in [lo, hi]."""
+    sel = (big_t >= lo) & (big_t <= hi)
+    if np.count_nonzero(sel) < 2:
+        return math.nan
+    return float(np.polyfit(big_t[sel], z[sel], 1)[0])
+
+
+def front_noise(big_t: NDArray, z: NDArray, lo: float = FRONT_WINDOW_T[0],
+                hi: float = FRONT_WINDOW_T[1]) -> float:
+    """The front's own noise over T in [lo, hi]: the rms distance of z(T) from the cubic
+    fitted to it by least squares (in the units of z), what no comparison can resolve."""
+    sel = (big_t >= lo) & (big_t <= hi)
+    if np.count_nonzero(sel) < 5:
+        return math.nan
+    fit = np.polyval(np.polyfit(big_t[sel], z[sel], 3), big_t[sel])
+    return float(np.sqrt(np.mean((z[sel] - fit) ** 2)))
+
+
+def front_validation(big_t: NDArray, z: NDArray) -> dict[str, Any]:
+    """One front Z(T) against the experiments over FRONT_WINDOW_T: the T at which it reaches
+    each of Martin & Moyce's marks (those measured in the window); the one offset ΔT0 that
+    fits their times best (least squares: the mean of T_exp - T_run over the marks), and the
+    mean relative error of Z after it; the errors with no offset, against Martin & Moyce and
+    Koshizuka & Oka; the late slope dZ/dT over LATE_SLOPE_WINDOW_T and the front's noise."""
+    lo, hi = FRONT_WINDOW_T
+    mm, ko = load_points("martin_moyce_front"), load_points("koshizuka_oka_front")
+    sel = (mm[:, 0] >= lo) & (mm[:, 0] <= hi)
+    times = mark_times(big_t, z, mm[sel, 1])
+    reached = np.isfinite(times)
+    delta = float(np.mean(mm[sel, 0][reached] - times[reached])) if reached.any() \
+        else math.nan
+    after = relative_errors(big_t, z, mm, lo, hi, delta) if math.isfinite(delta) \
+        else np.array([math.nan])
+    unshifted = relative_errors(big_t, z, mm, lo, hi)
+    return {
+        "mark_Z": [float(v) for v in mm[sel, 1]],
+        "mark_T_experiment": [float(v) for v in mm[sel, 0]],
+        "mark_T": [float(v) for v in times],
+        "delta_T0": delta,
+        "residual_after_offset_mean": float(after.mean()),
+        "residual_after_offset_max": float(after.max()),
+        "unshifted_mean_error": float(unshifted.mean()),
+        "unshifted_max_error": float(unshifted.max()),
+        "unshifted_mean_error_koshizuka_oka": float(
+            relative_errors(big_t, z, ko, lo, hi).mean()),
+        "late_slope": late_slope(big_t, z),
+        "noise": front_noise(big_t, z),
+    }
+
+
+def energy_figures(hist: dict[str, NDArray]) -> dict[str, Any]:
+    """The energy budget of a run from its history: the potential energy released (the
+    most the potential energy has fallen below its start), the residual E - E0 less the
+    work of the terms that are not conservative, largest and last, relative to it, and
+    each term's work at the end."""
+    potential = hist["potential_energy"]
+    released = float(np.max(potential[0] - potential))
+    residual = hist["energy_residual"]
+    scale = released if released > 0 else math.nan
+    out: dict[str, Any] = {
+        "energy_released": released,
+        "energy_residual_max_rel": float(np.max(np.abs(residual)) / scale),
+        "energy_residual_final_rel": float(residual[-1] / scale),
+    }
+    for key in hist:
+        if key.startswith("work_"):
+            out[f"{key}_rel"] = float(hist[key][-1] / scale)
+    return out
+
+
+def lobovsky_shape(column_width: float, column_height: float, tank_width: float) -> bool:
+    """Whether a dam break has Lobovsky et al.'s shape (column 2H long, tank 5.37 H), within
+    1 %: then their pressures, made dimensionless by H, are its reference."""
+    return (abs(column_width / column_height / LOBOVSKY_SHAPE[0] - 1.0) < 0.01
+            and abs(tank_width / column_height / LOBOVSKY_SHAPE[1] - 1.0) < 0.01)
+
+
+def impact_time(t_star: NDArray, p_star: NDArray, threshold: float = 0.1) -> float:
+    """The first t* at which p* rises to ``threshold`` (linearly between the samples)."""
+    hit = np.flatnonzero(p_star >= threshold)
+    if hit.size == 0:
+        return math.nan
+    j = int(hit[0])
+    if j == 0:
+        return float(t_star[0])
+    p0, p1 = p_star[j - 1], p_star[j]
+    return float(t_star[j - 1] + (t_star[j] - t_star[j - 1]) * (threshold - p0) / (p1 - p0))
+
+
+def pressure_figures(t_star: NDArray, p_star: NDArray) -> dict[str, float]:
+    """A wall pressure's impact time (first rise to p* = 0.1), its peak and where it is, and
+    its plateau (mean over PLATEAU_WINDOW, NaN if the series ends before)."""
+    lo, hi = PLATEAU_WINDOW
+    sel = (t_star >= lo) & (t_star <= hi)
+    k = int(np.argmax(p_star))
+    return {"impact_time": impact_time(t_star, p_star), "peak": float(p_star[k]),
+            "peak_time": float(t_star[k]),
+            "plateau": float(np.mean(p_star[sel])) if t_star[-1] >= hi and sel.any()
+            else math.nan}
+
+
+def probe_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
+    """Each probe's series in t* = t sqrt(g/H) and p* = p/(rho0 g H); for a probe named as a
+    sensor of Lobovsky et al. (P1, P3, P4) in a tank of their shape, its impact time, peak
+    and plateau beside theirs: ``impact_time_error`` (t*), ``plateau_rel_error``, ``peak``
+    and ``peak_experiment``."""
+    geo, phys = case.geometry, case.physics
+    height = geo.column_height
+    t_star = hist["t"] * math.sqrt(phys.gravity / height)
+    scale = phys.rho0 * phys.gravity * height
+    shaped = lobovsky_shape(geo.column_width, height, geo.tank_width)
+    probes: dict[str, Any] = {}
+    for q in case.probes:
+        key = f"probe_{q.name}"
+        if key not in hist:
+            continue
+        p_star = hist[key] / scale
+        row: dict[str, Any] = {"x": q.x, "y": q.y, "from": q.source,
+                               **pressure_figures(t_star, p_star)}
+        if shaped and f"lobovsky_{q.name}" in DATA_FILES:
+            exp = load_points(f"lobovsky_{q.name}")
+            exp = exp[np.argsort(exp[:, 0])]
+            ref = pressure_figures(exp[:, 0], exp[:, 1])
+            row.update({
+                "reference": "Lobovsky et al. (2014)",
+                "impact_time_experiment": ref["impact_time"],
+                "impact_time_error": row["impact_time"] - ref["impact_time"],
+                "peak_experiment": ref["peak"],
+                "plateau_experiment": ref["plateau"],
+                "plateau_rel_error": (row["plateau"] - ref["plateau"]) / ref["plateau"],
+            })
+        probes[q.name] = row
+    return {"probes": probes} if probes else {}

@@ -32,7 +32,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from validate_fluid import A, T_OF_t, front_z, one
+from dam_break_study import A, T_OF_t
+from validate_fluid import one
+
+
+def front_z(summary: dict[str, Any], big_t: np.ndarray) -> np.ndarray:
+    """A run's tip front Z = x/a at the times T, from its summary's history."""
+    rows = np.asarray(summary["front_raw"])
+    return np.interp(big_t, rows[:, 0] * T_OF_t, rows[:, 1] / A)
 
 RESOLUTIONS = (32, 64, 128)
 T_END = 3.05 / T_OF_t

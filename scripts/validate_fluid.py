@@ -9,9 +9,9 @@ beyond the wall planes (`wall_penetration_max_dx`, every step) can fail.
 * Still tank, full equation of state (`still_tank_eos`, type II walls): dx = 0.01 m run to
   20 s and checked at 5 s and 20 s; dx = 0.005 m to 5 s; the kinetic energy beside it. The
   modified-pressure tank, and the other walls for information.
-* Dam break (`dam_break`): dx = a/32 to t = 2 s (survival, walls), a/32 and a/64 to T = 4.4
-  (tau = 3.1, for the residual column), a/128 to T = 3; the front's convergence table; the
-  front against Martin & Moyce and Koshizuka & Oka with no shift and after one fitted shift.
+* Dam break (`dam_break`): dx = a/32 to t = 2 s (survival, walls, the impact's dissipation).
+  Its fronts, energy budget, gate and wall pressure at a/32, a/64 and a/128 are
+  `scripts/dam_break_study.py`'s (make validate runs it).
 
 Exit status 1 if a check fails.
 """
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from collections.abc import Callable
@@ -30,16 +29,12 @@ from typing import Any
 
 import numpy as np
 
-A = 0.146          # m: the dam break's column width a
 G = 9.81
-T_OF_t = math.sqrt(2 * G / A)      # T = t sqrt(2 g / a)
 
 RUNS: dict[str, tuple[str, dict[str, Any]]] = {
     # the finest first: it is the longest, so two workers finish together
-    "dam_break_a128": ("dam_break", {"dx": A / 128, "t_end": 3.05 / T_OF_t, "output": False}),
     "still_tank_eos_20s": ("still_tank_eos", {"t_end": 20.0, "output": False}),
     "still_tank_eos_dx005": ("still_tank_eos", {"dx": 0.005, "output": False}),
-    "dam_break_a64": ("dam_break", {"dx": A / 64, "t_end": 0.37, "output": False}),
     "dam_break_a32": ("dam_break", {"t_end": 2.0}),
     "still_tank": ("still_tank", {}),
     # the other walls, for information, with the side walls 0.1 m above the water (the
@@ -82,11 +77,6 @@ def at(raw: list, t: float, column: int) -> float:
     """The value of a history column at the recorded time nearest t."""
     rows = np.asarray(raw)
     return float(rows[np.argmin(np.abs(rows[:, 0] - t)), column])
-
-
-def front_z(summary: dict[str, Any], big_t: np.ndarray) -> np.ndarray:
-    rows = np.asarray(summary["front_raw"])
-    return np.interp(big_t, rows[:, 0] * T_OF_t, rows[:, 1] / A)
 
 
 def still_tanks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> None:
@@ -147,34 +137,6 @@ def still_tanks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> N
               f"{x['wall_bounces']} wall bounces")
 
 
-def dam_break_table(s: dict[str, Any]) -> None:
-    """The dam breaks against the experiments, one row per resolution."""
-    print("\n== dam break, front against the experiments over T in [0.5, 3] (front at the edge"
-          "\n   of the outermost particle, Z(0) = 1; instant release; 'after': after the one shift"
-          "\n   of T that fits Martin & Moyce best, printed; K&O: Koshizuka & Oka; height:"
-          "\n   residual column against Martin & Moyce's Table 6 for tau <= 3; deepest: the"
-          "\n   deepest any particle went beyond a wall plane during the run, in dx)")
-    print(f"{'run':<8} {'fluid':>7} {'M&M mean':>8} {'max':>6} {'shift T':>8} {'after':>6} "
-          f"{'max':>6} {'K&O mean':>8} {'after':>6} {'height mean':>11} {'max':>6} "
-          f"{'stuck':>5} {'deepest':>7} {'wall (s)':>8}")
-
-    def pct(run: dict[str, Any], key: str) -> str:
-        v = run.get(key)
-        return f"{100 * v:5.1f}%" if v is not None else "    - "
-
-    for k in ("a32", "a64", "a128"):
-        r = s[f"dam_break_{k}"]
-        print(f"{k:<8} {r['particles']:>7} {pct(r, 'front_error_mean'):>8} "
-              f"{pct(r, 'front_error_max'):>6} {r['front_best_shift_T']:>8.3f} "
-              f"{pct(r, 'front_error_mean_after_shift'):>6} "
-              f"{pct(r, 'front_error_max_after_shift'):>6} "
-              f"{pct(r, 'front_error_mean_koshizuka_oka'):>8} "
-              f"{pct(r, 'front_error_mean_koshizuka_oka_after_shift'):>6} "
-              f"{pct(r, 'height_error_mean'):>11} {pct(r, 'height_error_max'):>6} "
-              f"{r['particles_stuck_to_walls']:>5} {r['wall_penetration_max_dx']:>7.3f} "
-              f"{r['wall_time_s']:>8.1f}")
-
-
 def dam_breaks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> None:
     """The dam breaks: convergence of the front, the table and their checks."""
     d = s["dam_break_a32"]
@@ -195,45 +157,8 @@ def dam_breaks(s: dict[str, Any], check: Callable[[str, bool, str], None]) -> No
           f"beyond a wall plane {bare['wall_penetration_max_dx']:.3f} dx; after the shift "
           f"{bare['front_best_shift_T']:.3f}: mean {100 * bare['front_error_mean_after_shift']:.1f}"
           f" %, max {100 * bare['front_error_max_after_shift']:.1f} %")
-    big_t = np.linspace(0.5, 3.0, 251)
-    z = {k: front_z(s[f"dam_break_{k}"], big_t) for k in ("a32", "a64", "a128")}
-    d1 = float(np.mean(np.abs(z["a32"] - z["a64"])))
-    d2 = float(np.mean(np.abs(z["a64"] - z["a128"])))
-    print("\n== dam break: convergence of the front Z = x/a over T in [0.5, 3]")
-    print(f"  mean |Z(a/32) - Z(a/64)|  = {d1:.4f}\n  mean |Z(a/64) - Z(a/128)| = {d2:.4f}"
-          f"\n  ratio {d2 / d1:.2f} (observed order {math.log2(d1 / d2):.2f})")
-    check("dam break: the front converges (a/64-a/128 difference < half the a/32-a/64 one)",
-          d2 < 0.5 * d1, f"{d2:.4f} against {d1:.4f}")
-    dam_break_table(s)
-    f = s["dam_break_a128"]
-    check("dam break a/128 against Martin & Moyce after one shift |dT| <= 0.25: mean <= 5 %, "
-          "max <= 8 %", abs(f["front_best_shift_T"]) <= 0.25
-          and f["front_error_mean_after_shift"] <= 0.05
-          and f["front_error_max_after_shift"] <= 0.08,
-          f"dT = {f['front_best_shift_T']:.3f}: mean "
-          f"{100 * f['front_error_mean_after_shift']:.1f} %, max "
-          f"{100 * f['front_error_max_after_shift']:.1f} % (no shift: mean "
-          f"{100 * f['front_error_mean']:.1f} %, max {100 * f['front_error_max']:.1f} %)")
-    check("dam break a/128 against Koshizuka & Oka after the same shift: mean <= 5 %",
-          f["front_error_mean_koshizuka_oka_after_shift"] <= 0.05,
-          f"{100 * f['front_error_mean_koshizuka_oka_after_shift']:.1f} % (no shift "
-          f"{100 * f['front_error_mean_koshizuka_oka']:.1f} %)")
-    h = s["dam_break_a64"]
-    check("dam break a/64 (the finest run to tau = 3): residual column mean <= 10 % for tau <= 3",
-          h["height_error_mean"] <= 0.10,
-          f"mean {100 * h['height_error_mean']:.1f} %, largest {100 * h['height_error_max']:.1f} %")
-    # Type II wall particles sit dx/2 and more behind the wall planes: a particle of a
-    # disordered bottom row can dip beyond a plane while the wall still holds it; deeper than
-    # dx/2 it has got behind the wall's first row. Checked at every step, not only at the end.
-    for k in ("a64", "a128"):
-        r = s[f"dam_break_{k}"]
-        check(f"dam break {k}: none through a wall (never deeper than dx/2 beyond a plane), "
-              "no wall bounce, none stuck",
-              r["wall_penetration_max_dx"] < 0.5 and r["wall_bounces"] == 0
-              and r["particles_stuck_to_walls"] == 0,
-              f"deepest {r['wall_penetration_max_dx']:.3f} dx; {r['particles_outside']} beyond a "
-              f"plane at the end; {r['wall_bounces']} bounces, "
-              f"{r['particles_stuck_to_walls']} stuck")
+    print("  [info] the dam break's fronts against the experiments, their convergence, the "
+          "energy budget and the wall pressure: scripts/dam_break_study.py")
 
 
 def main() -> int:

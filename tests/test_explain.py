@@ -59,14 +59,16 @@ def test_cases_are_the_ones_that_really_call_a_routine() -> None:
     by_name = {r.name: r for r in explain.routines()}
     # every bundled fluid case has type II walls; the dam break's carry the contour line,
     # whose Lennard-Jones force is the only one of the bundled cases
-    assert explain.cases_using(by_name["lennard_jones"]) == ["dam_break"]
+    assert explain.cases_using(by_name["lennard_jones"]) == ["dam_break", "dam_break_lobovsky"]
     # the searches write the contour's pairs apart themselves: no case splits a list after
     assert explain.cases_using(by_name["split_pairs"]) == []
     assert explain.uses(load_case("still_tank_eos", {"boundary": "type1"}))["lennard_jones"]
-    assert explain.cases_using(by_name["wall_state"]) == ["couette", "dam_break", "poiseuille",
-                                                          "still_tank", "still_tank_eos"]
+    assert explain.cases_using(by_name["wall_state"]) == [
+        "couette", "dam_break", "dam_break_lobovsky", "poiseuille", "still_tank",
+        "still_tank_eos"]
     # the still tank switches the density diffusion off (its case file says why)
-    assert explain.cases_using(by_name["density_diffusion_pair"]) == ["dam_break"]
+    assert explain.cases_using(by_name["density_diffusion_pair"]) == ["dam_break",
+                                                                      "dam_break_lobovsky"]
     assert explain.uses(load_case("still_tank_eos", {"density_diffusion": True}))[
         "density_diffusion_pair"]
     assert explain.cases_using(by_name["mirror_temperature"]) == []  # the paper's type I plate

@@ -186,5 +186,11 @@ def schema_markdown() -> str:
         for key, ftype, unit, default, allowed, doc in schema_rows(problem):
             shown = default if default.startswith("(") else f"`{default}`"
             lines.append(f"| `{key}` | {ftype} | {unit} | {shown} | {allowed} | {doc} |")
+        if getattr(problem, "probes", False):
+            lines.append("| `[[probes]]` | tables | m | (none) | name, x, y; `from` = "
+                         "`\"fluid\"` (the default) or `\"wall\"`; at most 16 | pressure "
+                         "probes: each point's pressure recorded as `probe_<name>`, from the "
+                         "fluid by Eq. (4) normalised (Shepard) or from the type II wall "
+                         "particle nearest the point |")
         lines.append("")
     return "\n".join(lines)

@@ -48,6 +48,11 @@ from ..progress import StageClock
 from ..search import SEARCH_METHODS, pair_list
 from .base import Report
 
+BUDGET_TERMS = ("artificial_viscosity", "morris_viscosity", "density_diffusion", "walls",
+                "shifting")
+"""The entries of the energy budget (``sph_energy``'s order): the work of each term that is
+not conservative, accumulated over the steps by ``sph_integration::fluid_time_steps``."""
+
 # why a [routines] flag is not a switch of a tank (case.fixed_routines;
 # those every problem keeps are case.FIXED_STARTS, FIXED_PAIRS, FIXED_LOOP)
 _KERNEL = "every SPH sum weighs its pairs by the kernel"
@@ -337,6 +342,9 @@ class Tank:
     v_visc: NDArray | None = None    # velocity the laminar viscous term sees (walls mirrored)
     period: NDArray = field(default_factory=lambda: np.zeros(2))
     """The box [0, L) of each periodic direction (0: not periodic; a tank has none)."""
+    gate: tuple[int, int] = (0, 0)
+    """The first and last particle (counted from 1) of a gate that is lifted (a dam break's
+    ``geometry.gate``): type II wall particles; (0, 0) when there is none."""
 
     @cached_property
     def n_sph_particles(self) -> int:
@@ -696,6 +704,9 @@ class TankRun:
         self.bounces, self.pair_steps, self.pair_steps_start = 0, 0, 0
         self.penetration = 0.0  # the deepest any fluid particle has been beyond a wall plane
         self.n_surface = 0      # particles the shifting left alone as free-surface ones
+        self.work = np.zeros(len(BUDGET_TERMS))  # the energy budget's work, accumulated (J/m)
+        self.lifted = 0.0       # how far a gate has lifted, m
+        self.energy0 = math.nan  # the fluid's energy at t = 0 (kinetic + potential + elastic)
         self.dt_limits = {0: 0, 1: 0, 2: 0, 3: 0}
         self.dt_range = [math.inf, 0.0]
         self.next_output = 0.0
@@ -723,7 +734,8 @@ class TankRun:
                 "bounces": self.bounces, "penetration": self.penetration,
                 "pair_steps": self.pair_steps,
                 "dt_limits": self.dt_limits, "dt_range": self.dt_range,
-                "next_output": self.next_output}
+                "next_output": self.next_output, "work": [float(w) for w in self.work],
+                "lifted": self.lifted, "energy0": self.energy0}
 
     def restore(self, scalars: dict[str, Any]) -> None:
         """The scalars of :meth:`scalars`, as a checkpoint holds them (checked by the driver's
@@ -731,6 +743,7 @@ class TankRun:
         for key in self.scalars():
             setattr(self, key, scalars[key])
         self.dt_limits = {int(k): int(v) for k, v in self.dt_limits.items()}
+        self.work = np.array(self.work, dtype=np.float64)
         self.pair_steps_start = self.pair_steps
         self.integrator.started = True
 
@@ -739,6 +752,7 @@ class TankRun:
     def start(self) -> None:
         """Steps 2 to 10 at t = 0: the rates the first step needs."""
         self.n_pairs = evaluate(self.case, self.cst, self.tank, self.dvdt, self.drhodt)
+        self.energy0 = sum(self.energy())
 
     def done(self) -> bool:
         return not self.t < self.case.numerics.t_end - 1e-12
@@ -770,13 +784,17 @@ class TankRun:
             bounces=self.bounces, pair_steps=float(self.pair_steps), n_pairs=self.n_pairs,
             penetration=self.penetration, ran=np.zeros(len(_FUSED_TERMS), dtype=np.int32),
             seconds=np.zeros(3),
-            shift=num.shifting_coefficient if r.particle_shifting else 0.0)
+            shift=num.shifting_coefficient if r.particle_shifting else 0.0,
+            work=self.work, lifted=self.lifted, **self.gate_arguments())
         (*arrays, dt_prev, started, _, _, _, t, steps, dt, limits, dt_range, bounces,
-         pair_steps, n_pairs, penetration, stopped, ran, seconds, status, n_surface) = out
-        self.n_surface = int(n_surface)
+         pair_steps, n_pairs, penetration, stopped, ran, seconds, status, n_surface, work,
+         lifted) = out
+        self.n_surface, self.lifted = int(n_surface), float(lifted)
         for name, given in (("x", tank.x.T), ("v", tank.v.T), ("rho", tank.rho)):
             if not np.shares_memory(arrays[("x", "v", "m", "rho").index(name)], given):
                 raise RuntimeError(f"fluid_time_steps worked on a copy of {name}")
+        if not np.shares_memory(work, self.work):
+            raise RuntimeError("fluid_time_steps worked on a copy of the energy budget")
         st.dt_prev[0], st.started = dt_prev, bool(started)
         self.t, self.step, self.dt = float(t), int(steps), float(dt)
         self.dt_limits = {k: int(limits[k]) for k in range(4)}
@@ -795,6 +813,24 @@ class TankRun:
         if stopped == STOP_BAD_DT:
             self.check(self.dt)  # 13: name what went bad (a NaN dt stops the run in any case)
 
+    def gate_arguments(self) -> dict[str, Any]:
+        """What ``fluid_time_steps`` needs of a gate that is lifted: none in a tank (a dam
+        break's :meth:`pysph_edu.problems.dam_break.DamBreakRun.gate_arguments` has one)."""
+        return {}
+
+    def energy(self) -> tuple[float, float, float]:
+        """The fluid's kinetic, potential and elastic energy now, J per metre of depth
+        (``sph_energy::fluid_energy``; the potential in the body force the run applies)."""
+        tank, nf, phys = self.tank, self.tank.n_fluid, self.case.physics
+        switches, body = self.cst.switches
+        g = body if switches[11] else np.zeros(2)
+        kinetic, potential, elastic, status = core.fluid_energy(
+            n_fluid=nf, g=g, x=tank.x.T, v=tank.v.T, m=tank.m, rho=tank.rho, rho0=phys.rho0,
+            b=self.cst.b, gamma=phys.gamma)
+        check("fluid_energy", status)
+        note("tait_elastic_energy", "")
+        return float(kinetic), float(potential), float(elastic)
+
     def stop_time(self) -> float:
         """The time the next call of the loop must not step past: the run's end (a problem
         that compares at given times stops at each of them too)."""
@@ -812,6 +848,13 @@ class TankRun:
             note("reflect_planes", "")
         if self.case.routines.particle_shifting:
             note("particle_shifting", "")
+            note("fluid_energy", "")  # the shifting's entry of the energy budget
+        # the energy budget's power, at every evaluation
+        note("dissipation_power", "")
+        if self.cst.switches[0][5]:
+            note("wall_power", "")
+        if self.tank.gate != (0, 0):
+            note("gate_lift", "")
         _note_terms(self.case, ran)
 
     def time_step(self) -> tuple[float, int]:
@@ -872,16 +915,60 @@ class TankRun:
         rms, worst = hydrostatic_errors(self.case, self.cst, tank) \
             if self.case.problem.hydrostatic else (math.nan, math.nan)
         near_wall = xf[:, 0] < 2.0 * dx
+        kinetic, potential, elastic = self.energy()
+        budget = {f"work_{name}": float(w)
+                  for name, w in zip(BUDGET_TERMS, self.work, strict=True)}
         return {
             "t": self.t,
             # the front as the experiments saw it: the far edge of the outermost particle of
             # the connected layer (a particle is dx wide), so that Z(0) = 1 at the column's edge
             "front": bulk_edge(xf[:, 0], 2.0 * dx) + 0.5 * dx,
             "height": bulk_edge(xf[near_wall, 1], 2.0 * dx) + 0.5 * dx,
-            "kinetic_energy": float(0.5 * np.sum(tank.m[:nf, None] * tank.v[:nf]**2)),
+            "kinetic_energy": kinetic, "potential_energy": potential,
+            "elastic_energy": elastic, **budget,
+            # what the budget leaves unexplained: E - E0 less the work of the terms that
+            # are not conservative (0 up to the time integration's error)
+            "energy_residual": kinetic + potential + elastic - self.energy0 - float(
+                self.work.sum()),
+            "gate_lift": self.lifted, **self.probe_pressures(),
             "pressure_rms": rms, "pressure_max": worst,
             "displacement": float(displacements(tank, self.x0).max()),
         }
+
+    def probe_pressures(self) -> dict[str, float]:
+        """The pressure at each probe of ``[[probes]]``, as ``probe_<name>`` (Pa, absolute):
+        from the fluid, Eq. (4) normalised by the kernel's sum there (Shepard), the pressure
+        of Eq. (8) from each particle's density now (0 where no fluid is within the
+        support); or from the type II wall particle nearest the point, its pressure of the
+        last evaluation (Adami et al.'s extrapolation of the fluid's)."""
+        case, tank, nf = self.case, self.tank, self.tank.n_fluid
+        if not case.probes:
+            return {}
+        h = self.cst.h
+        out: dict[str, float] = {}
+        p_fluid = pressure(case, self.cst, tank.rho[:nf])
+        if case.numerics.pressure == "modified":
+            phys = case.physics
+            p_fluid = p_fluid + phys.rho0 * phys.gravity * (case.geometry.column_height
+                                                            - tank.x[:nf, 1])
+        walls = np.flatnonzero(tank.kind == KIND_VIRTUAL_II)
+        for source in ("fluid", "wall"):
+            probes = [q for q in case.probes if q.source == source]
+            if not probes:
+                continue
+            points = np.array([[q.x, q.y] for q in probes])
+            if source == "fluid":
+                values, _ = interpolate(case.numerics.kernel, h, points, tank.x[:nf],
+                                        tank.m[:nf], tank.rho[:nf], p_fluid)
+            elif walls.size:  # the wall particle nearest each point: the sensor's own
+                near = np.argmin(np.linalg.norm(tank.x[walls][None, :, :] - points[:, None, :],
+                                                axis=2), axis=1)
+                values = tank.p[walls[near]]
+            else:
+                values = np.zeros(len(probes))
+            out.update({f"probe_{q.name}": float(v)
+                        for q, v in zip(probes, values, strict=True)})
+        return out
 
     def progress(self) -> tuple[str, float | None]:
         return f"dt = {self.dt:.2e} s", None
@@ -961,6 +1048,8 @@ class TankProblem:
     """Old spellings a case file may still use (README lists them)."""
     hydrostatic = False
     """Whether the histories follow the pressure's distance from rho0 g (H - y)."""
+    probes = True
+    """A tank's case may name pressure probes (``[[probes]]``): their pressure is recorded."""
 
     def check(self, case: Case) -> None:
         check_tank(case)

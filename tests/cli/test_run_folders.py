@@ -116,7 +116,8 @@ def test_the_series_ends_at_t_end_and_vtk_is_binary(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("name", "small", "expected"), [
     ("heat_plate", {"particles_per_side": 12}, {"fig9_heat_plate.png", "error_map.png"}),
     ("dam_break", {"dx": 0.146 / 8, "t_end": 0.25},
-     {"fig11_initial.png", "fig14_dam_break.png", "front_and_height.png", "dam_break.gif"}),
+     {"fig11_initial.png", "fig14_dam_break.png", "front_and_height.png", "energy_budget.png",
+      "dam_break.gif"}),
 ])
 def test_figures_are_redrawn_from_the_folder_alone(name: str, small: dict, expected: set,
                                                    tmp_path: Path) -> None:

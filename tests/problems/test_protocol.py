@@ -44,6 +44,7 @@ def test_each_bundled_case_gets_its_problem_object() -> None:
         kinds[name] = type(case.problem).__name__
     assert kinds == {"heat_plate": "HeatPlate", "still_tank": "StillTank",
                      "still_tank_eos": "StillTank", "dam_break": "DamBreak",
+                     "dam_break_lobovsky": "DamBreak",
                      "poiseuille": "Poiseuille", "couette": "Couette",
                      "taylor_green": "TaylorGreen"}
     moved = load_case("heat_plate").with_(particles_per_side=12)
