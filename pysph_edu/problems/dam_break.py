@@ -282,7 +282,8 @@ class DamBreak(TankProblem):
                 f"  energy budget: residual at most {100 * s['energy_residual_max_rel']:.3f} % "
                 f"of the potential energy released ({s['energy_released']:.4g} J/m); work "
                 f"of the artificial viscosity {100 * s['work_artificial_viscosity_rel']:.1f} "
-                f"%, density diffusion {100 * s['work_density_diffusion_rel']:.1f} %, walls "
+                f"%, Morris viscosity {100 * s['work_morris_viscosity_rel']:.1f} %, density "
+                f"diffusion {100 * s['work_density_diffusion_rel']:.1f} %, walls "
                 f"{100 * s['work_walls_rel']:.1f} %")
         for name, row in s.get("probes", {}).items():
             line = (f"  probe {name} ({row['from']}): impact t* = {row['impact_time']:.3f}, "
