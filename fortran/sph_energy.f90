@@ -11,7 +11,7 @@
 module sph_energy
   use sph_kinds, only: dp
   use sph_eos, only: tait_elastic_energy
-  use sph_kernels, only: kernel_and_factor, kernel_alpha
+  use sph_kernels, only: kernel_and_factor, kernel_alpha, support_factor
   use sph_forces, only: pressure_pair
   use sph_density, only: continuity_pair
   use sph_boundaries, only: periodic_image, periodic_factors
@@ -153,17 +153,21 @@ contains
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
     real(dp), contiguous, intent(in) :: period(:)
     real(dp) :: per(size(x, 1)), inv(size(x, 1)), xab(size(x, 1)), alpha, inv_h, w, f, pa, pw
+    real(dp) :: r2, r2_support
     integer :: k, a, b
     call periodic_factors(size(x, 1), per, inv, period)
     alpha = kernel_alpha(kernel_id, size(x, 1), h)
     inv_h = 1.0_dp / h
+    r2_support = (support_factor(kernel_id) * h)**2
     power = 0.0_dp
     do k = 1, size(pair_i)
       a = min(pair_i(k), pair_j(k))
       b = max(pair_i(k), pair_j(k))
       if (b <= n_fluid .or. a > n_fluid) cycle
       xab = periodic_image(x(:, a) - x(:, b), per, inv)
-      call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(sum(xab**2)), w, f)
+      r2 = sum(xab**2)
+      if (r2 >= r2_support) cycle  ! a pair of the skin beyond the support adds nothing
+      call kernel_and_factor(kernel_id, alpha, inv_h, sqrt(r2), w, f)
       if (f == 0.0_dp) cycle
       pa = p(a) / rho(a)**2
       pw = p(b) / rho(b)**2

@@ -115,7 +115,7 @@ contains
     !> sph_energy's budget (the shifting's entry, not a rate, is 0 here)
     real(dp), intent(out), optional :: power(n_budget)
     real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :), acc_mv(:, :)
-    real(dp), allocatable :: a_lj(:, :)
+    real(dp) :: lj_power
     real(dp), allocatable :: fresh(:), l_mat(:, :, :), c2(:)
     logical :: continuity, surface
     integer :: n, dim, a
@@ -241,7 +241,7 @@ contains
     if (surface .and. switch(sw_morris)) ran(12) = 1
     ! 8 external forces and 10 the momentum balance
     call momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, x, &
-                          lj_i, lj_j, dvdt, period)
+                          lj_i, lj_j, dvdt, period, m, v, lj_power)
     if (switch(sw_gravity)) ran(13) = 1
     if (size(lj_i) > 0) ran(14) = 1
     if (switch(sw_momentum)) ran(15) = 1
@@ -253,16 +253,7 @@ contains
       if (.not. switch(sw_momentum)) power(1:2) = 0.0_dp  ! the accelerations are not applied
       if (switch(sw_walls)) power(4) = wall_power(kernel_id, n_fluid, h, x, v, m, rho, p, &
                                                   pair_i, pair_j, period)
-      if (size(lj_i) > 0 .and. switch(sw_momentum)) then
-        allocate (a_lj(dim, n), stat=status)
-        status = allocation_status(status)
-        if (status /= status_ok) return
-        a_lj = 0.0_dp
-        call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, a_lj, period)
-        do a = 1, n_fluid
-          power(4) = power(4) + m(a) * sum(v(:, a) * a_lj(:, a))
-        end do
-      end if
+      power(4) = power(4) + lj_power  ! the contour's force, from momentum_balance
     end if
     status = status_ok
   end subroutine fluid_rates
@@ -315,7 +306,7 @@ contains
   !> (sph_external::add_gravity) and the Lennard-Jones repulsion (sph_external::lennard_jones).
   !> A term whose switch is off adds nothing; with routines.momentum_equation off dv/dt = 0.
   pure subroutine momentum_balance(switch, n_fluid, acc_p, acc_av, acc_mv, g_body, lj_d, lj_r0, &
-                                   x, lj_i, lj_j, dvdt, period)
+                                   x, lj_i, lj_j, dvdt, period, m, v, lj_power)
     logical, intent(in) :: switch(n_switches)          !< the switches of fluid_rates
     integer, intent(in) :: n_fluid                     !< particles 1..n_fluid are fluid
     real(dp), contiguous, intent(in) :: acc_p(:, :)    !< pressure term (Eq. 6 or CSPM)
@@ -327,7 +318,12 @@ contains
     integer, contiguous, intent(in) :: lj_i(:), lj_j(:) !< fluid-contour pairs
     real(dp), contiguous, intent(out) :: dvdt(:, :)    !< dv/dt
     real(dp), contiguous, intent(in), optional :: period(:)  !< L per direction (0: not periodic)
+    !> with m and v: the power of the Lennard-Jones force on the fluid, sum m_a v_a . f_a
+    !> (the change it makes to sum m_a v_a . dv_a/dt; the energy budget's, sph_energy)
+    real(dp), contiguous, intent(in), optional :: m(:), v(:, :)
+    real(dp), intent(out), optional :: lj_power
     integer :: a
+    if (present(lj_power)) lj_power = 0.0_dp
     dvdt = 0.0_dp
     if (.not. switch(sw_momentum)) return
     if (switch(sw_surface)) then  ! the fluid's columns: the walls' rates are not used
@@ -338,8 +334,23 @@ contains
       end do
     end if
     if (switch(sw_gravity)) call add_gravity(g_body, dvdt(:, 1:n_fluid))
-    if (size(lj_i) > 0) call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt, period)
+    if (size(lj_i) > 0) then
+      if (present(lj_power)) lj_power = -fluid_power(n_fluid, m, v, dvdt)
+      call lennard_jones(lj_d, lj_r0, x, lj_i, lj_j, n_fluid, dvdt, period)
+      if (present(lj_power)) lj_power = lj_power + fluid_power(n_fluid, m, v, dvdt)
+    end if
   end subroutine momentum_balance
+
+  !> sum over the fluid of m_a v_a . a_a
+  pure real(dp) function fluid_power(n_fluid, m, v, a) result(power)
+    integer, intent(in) :: n_fluid
+    real(dp), contiguous, intent(in) :: m(:), v(:, :), a(:, :)
+    integer :: k
+    power = 0.0_dp
+    do k = 1, n_fluid
+      power = power + m(k) * sum(v(:, k) * a(:, k))
+    end do
+  end function fluid_power
 
   !> Step 2 in the fused form: the same sums as sph_boundaries::adami_wall_state, over
   !> the fluid-wall pairs, with each pair's kernel computed where it is used. On several
