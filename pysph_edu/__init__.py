@@ -4,10 +4,10 @@ The compute kernels are Fortran 2008 modules (``fortran/``, shipped with the
 package) behind one f2py facade; this package loads cases, runs the paper's
 flowchart and compares with the references:
 
-    case = pysph_edu.load_case("dam_break")
-    result = pysph_edu.run(case, out_dir="out/db")   # any problem, one driver
-    pysph_edu.draw(result)                           # the paper's figures, into out/db
-    pysph_edu.load("out/db").plot()                  # the same, from the folder alone
+    case = pysph_edu.load_case("my_case.toml")       # or a bundled case: pysph-edu list
+    result = pysph_edu.run(case, out_dir="out/my")   # any problem, one driver
+    pysph_edu.draw(result)                           # the paper's figures, into out/my
+    pysph_edu.load("out/my").plot()                  # the same, from the folder alone
 
 The names below are loaded on first use (numpy, matplotlib and the compiled core
 are not imported by ``import pysph_edu`` itself), so that the ``pysph-edu``
@@ -18,7 +18,7 @@ _PUBLIC = {
     "KERNEL_IDS": "_fortran", "FortranError": "_fortran",
     "Case": "case", "CaseError": "errors", "bundled_cases": "case", "load_case": "problems",
     "run": "driver", "BlowUp": "errors", "FluidResult": "fluid.result",
-    "HeatResult": "problems.heat_plate", "Problem": "problems.base", "Run": "results",
+    "HeatResult": "problems", "Problem": "problems.base", "Run": "results",
     "RunBase": "problems.base",
     "kernel": "kernels", "support_factor": "kernels", "plate_series": "reference",
     "load": "results", "plot": "results", "draw": "results",

@@ -82,17 +82,19 @@ def _safe_name(v: str) -> bool:
 
 
 def _problem_name(v: str) -> bool:
-    """A bundled problem's name, or ``file.py:Class`` beside the case file."""
-    return v.isprintable() and 0 < len(v) <= 200
+    """A bundled problem's name, or ``file.py:Class`` beside the case file (empty: the
+    problem found for a case file that names none)."""
+    return v.isprintable() and len(v) <= 200
 
 
 
 @dataclass(frozen=True)
 class CaseInfo:
-    name: str = spec("heat_plate", "", "name of the case, used in outputs", _safe_name,
+    name: str = spec("case", "", "name of the case, used in outputs", _safe_name,
                      NAME_RULE)
-    problem: str = spec("heat_diffusion", "", "which physics the case solves: a bundled "
-                        "problem, or file.py:Class beside the case file", _problem_name,
+    problem: str = spec("", "", "which physics the case solves: a bundled problem, or "
+                        "file.py:Class beside the case file (omitted: the paper's first "
+                        "problem, the heat plate's)", _problem_name,
                         "a bundled problem (pysph-edu keys), or file.py:Class")
     description: str = spec("", "", "one line shown by `pysph-edu list`",
                             lambda v: v.isprintable() and len(v) <= 500,
@@ -460,6 +462,8 @@ def build_case(data: Mapping[str, Any], source: str, problem: Any,
                 unit = f" (unit: {meta['unit']})" if meta["unit"] else ""
                 raise CaseError(f"{where} = {value!r}: allowed {meta['allowed']}{unit}")
             values[name] = value
+        if section == "case" and not values.get("problem"):
+            values["problem"] = problem.name  # the default problem, found by the registry
         if section == "numerics" and "kernel" in values:
             values["kernel"] = kernel_name(values["kernel"])
         built[section] = cls(**values)
@@ -480,7 +484,7 @@ def build_case(data: Mapping[str, Any], source: str, problem: Any,
 def needs(source: str) -> str:
     """What a case file must hold, for one that holds nothing of it."""
     return (f"{source}: a case file needs a [case] table with its name (and its problem; "
-            "heat_diffusion if omitted), then the keys of that problem that differ from the "
-            "defaults (`pysph-edu keys`), e.g. cases/heat_plate.toml")
+            "the paper's first if omitted), then the keys of that problem that differ from "
+            "the defaults (`pysph-edu keys`), as the bundled cases do (`pysph-edu list`)")
 
 

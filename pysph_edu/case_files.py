@@ -46,8 +46,8 @@ def names_a_file(name_or_path: str | Path) -> bool:
 
 
 def resolve_case_path(name_or_path: str | Path) -> Path:
-    """A case given as the path of a TOML file (``./dam_break.toml``, ``cases/x.toml``, any
-    name ending in ``.toml``) or as the bare name of a bundled case (``dam_break``). A bare
+    """A case given as the path of a TOML file (``./my_case.toml``, ``cases/x.toml``, any
+    name ending in ``.toml``) or as the bare name of a bundled case (``pysph-edu list``). A bare
     name is looked up among the bundled cases only: a file or folder of that name in the
     current folder is never taken for it."""
     if names_a_file(name_or_path):
@@ -71,7 +71,7 @@ def resolve_case_path(name_or_path: str | Path) -> Path:
 
 
 def case_origin(case: Case) -> str:
-    """Which case a run took, in words: ``the bundled case dam_break`` or ``the case file
+    """Which case a run took, in words: ``the bundled case my_case`` or ``the case file
     ./mine.toml`` (a bare name is always a bundled case; a file is named by its path)."""
     source = Path(case.source)
     bundled = bundled_cases()

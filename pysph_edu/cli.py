@@ -40,20 +40,24 @@ from .errors import (
 )
 from .output import package_version
 from .paths import one_line, shown
-from .problems import user_problem_files
+from .problems import examples, user_problem_files
 from .progress import set_quiet
+from .sweep import bundled_sweeps
 
 EXIT_TEXT = "exit status:\n" + "\n".join(f"  {code:<4} {text}" for code, text in EXIT_CODES)
 
-EPILOG = """examples:
-  pysph-edu run heat_plate                       the paper's Sect. 5.1 -> out/heat_plate/
-  pysph-edu run heat_plate --set kernel=wendland_quintic  a variant, in its own folder
-  pysph-edu run dam_break --set t_end=2          Sect. 5.3 to 2 s
-  pysph-edu check still_tank_eos --set dx=0.005  validate without running
-  pysph-edu explain eq13                         the routine behind Eq. (13), with its source
-  pysph-edu compare heat_plate --toggle cspm     one routine flipped, errors side by side
+def _lines(command: str, before: Sequence[str] = (), after: Sequence[str] = ()) -> str:
+    """The example lines of a command's help: its own that name no case (``before``,
+    ``after``) around those the bundled problems give (:func:`pysph_edu.problems.examples`),
+    so that the help names no problem of its own."""
+    return "\n".join(f"  {line}" for line in (*before, *examples(command), *after))
 
-""" + EXIT_TEXT
+
+def epilog() -> str:
+    """The examples and exit statuses under ``pysph-edu --help``."""
+    return ("examples:\n" + _lines("", after=(
+        "pysph-edu explain eq13                         the routine behind Eq. (13), with "
+        "its source",)) + "\n\n" + EXIT_TEXT)
 
 
 CASE_HELP = "a bundled case (pysph-edu list) or the path of a case file (.toml)"
@@ -62,7 +66,7 @@ SET_HELP = "override a case key, as KEY=VALUE (pysph-edu keys); repeat for sever
 
 class _Intermixed(argparse.ArgumentParser):
     """A command's parser that takes its positionals and options in any order
-    (``export dam_break --to pysph db.py``): argparse's intermixed parsing."""
+    (``export CASE --to pysph FILE``): argparse's intermixed parsing."""
 
     _inner = False
 
@@ -87,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="pysph-edu",
         description="Teaching SPH code after Fraga Filho (CILAMCE 2016): run the paper's cases "
                     "and compare them with their references.",
-        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=epilog(), formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"pysph-edu {package_version()}",
                         help="print the version and exit")
     parser.add_argument("-q", "--quiet", action="store_true",
@@ -107,10 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _add_run(sub: Any) -> None:
     """``pysph-edu run``."""
     p = _sub(sub, "run", "run a case and compare it with its reference",
-             "  pysph-edu run heat_plate\n"
-             "  pysph-edu run heat_plate --set particles_per_side=90 --set kernel=lucy_quartic\n"
-             "  pysph-edu run dam_break --set t_end=2 --out out/db2 --overwrite\n"
-             "  pysph-edu run dam_break --resume out/dam_break      (after Ctrl-C)")
+             _lines("run"))
     p.add_argument("case", help=CASE_HELP)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
     p.add_argument("--out", help="output folder (default: out/<case name>, and "
@@ -133,12 +134,12 @@ def _add_run(sub: Any) -> None:
 
 def _add_cases(sub: Any) -> None:
     """``pysph-edu list`` and ``keys``: the cases and their keys."""
-    p = _sub(sub, "list", "list the bundled cases", "  pysph-edu list")
+    p = _sub(sub, "list", "list the bundled cases", _lines("list", ("pysph-edu list",)))
     p.set_defaults(func=cmd_list)
 
     p = _sub(sub, "keys", "every case key with its type, unit, default and meaning",
-             "  pysph-edu keys\n  pysph-edu keys dam_break --set dx=0.009125\n"
-             "  pysph-edu keys --markdown > docs/case_keys.md")
+             _lines("keys", ("pysph-edu keys",),
+                    ("pysph-edu keys --markdown > docs/case_keys.md",)))
     p.add_argument("case", nargs="?", help="a case: its values beside the defaults")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="with CASE: " + SET_HELP)
@@ -150,10 +151,9 @@ def _add_cases(sub: Any) -> None:
 def _add_teaching(sub: Any) -> None:
     """``pysph-edu explain`` and ``flowchart``: the equations, the routines, Fig. 8."""
     p = _sub(sub, "explain", "a paper equation, a routine or a stage: formula, Fortran, cases",
-             "  pysph-edu explain\n  pysph-edu explain eq13\n  pysph-edu explain tait\n"
-             "  pysph-edu explain neighbour_search\n  pysph-edu explain lattice\n"
-             "  pysph-edu explain terms\n"
-             "  pysph-edu explain --case dam_break --json")
+             _lines("explain", ("pysph-edu explain", "pysph-edu explain eq13",
+                                "pysph-edu explain tait", "pysph-edu explain neighbour_search",
+                                "pysph-edu explain lattice", "pysph-edu explain terms")))
     p.add_argument("name", nargs="?", help="eq13, tait, cubic_spline, grid_search, a stage of "
                    "Fig. 8 (neighbour_search, ...); lattice: the moments of every kernel on the "
                    "lattice, by h; terms: the fluid's terms (sph_terms' table)")
@@ -167,8 +167,7 @@ def _add_teaching(sub: Any) -> None:
     p.set_defaults(func=cmd_explain)
 
     p = _sub(sub, "flowchart", "Fig. 8 with the routines a case switches on",
-             "  pysph-edu flowchart dam_break              -> out/flowchart_dam_break.png\n"
-             "  pysph-edu flowchart heat_plate --format svg --out slides")
+             _lines("flowchart"))
     p.add_argument("case", help=CASE_HELP)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
     p.add_argument("--out", default="out", help="output folder (default out/); the file is "
@@ -183,8 +182,8 @@ def _add_figures(sub: Any) -> None:
     """``pysph-edu figures`` and ``check``."""
     p = _sub(sub, "figures", "redraw a run's figures from its folder, or every figure of the "
              "paper with an index page",
-             "  pysph-edu figures out/dam_break             the figures of that run, again\n"
-             "  pysph-edu figures\n  pysph-edu figures --quick --out out/quick")
+             _lines("figures", after=("pysph-edu figures",
+                                      "pysph-edu figures --quick --out out/quick")))
     p.add_argument("folder", nargs="?", help="a run folder (with summary.json): its figures "
                    "are drawn again from the files there alone")
     p.add_argument("--out", default="out/figures", help="output folder (default out/figures; "
@@ -196,7 +195,7 @@ def _add_figures(sub: Any) -> None:
     p.set_defaults(func=cmd_figures)
 
     p = _sub(sub, "check", "validate a case and its derived numbers without running it",
-             "  pysph-edu check still_tank_eos --set dx=0.005\n  pysph-edu check my_case.toml")
+             _lines("check", after=("pysph-edu check my_case.toml",)))
     p.add_argument("case", help=CASE_HELP)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
     p.set_defaults(func=cmd_check)
@@ -206,12 +205,10 @@ def _add_figures(sub: Any) -> None:
 def _add_studies(sub: Any) -> None:
     """``pysph-edu sweep``, ``study``, ``compare`` and ``demo``."""
     p = _sub(sub, "sweep", "run every variant of a sweep file, on local processes or on Dask",
-             "  pysph-edu sweep convergence                      (a bundled sweep)\n"
-             "  pysph-edu sweep sweeps/dam_break_resolution.toml --workers 2\n"
-             "  pysph-edu sweep my_sweep.toml --dask tcp://127.0.0.1:8786\n"
-             "  pysph-edu sweep convergence --resume             (after Ctrl-C)")
-    p.add_argument("file", help="a sweep file (.toml) or a bundled sweep: convergence, "
-                   "boundaries, dam_break_resolution")
+             _lines("sweep", after=("pysph-edu sweep my_sweep.toml --dask "
+                                    "tcp://127.0.0.1:8786",)))
+    p.add_argument("file", help="a sweep file (.toml) or a bundled sweep: "
+                   + ", ".join(bundled_sweeps()))
     p.add_argument("--workers", type=int, default=None,
                    help="local processes (default: the machine's cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="the address of a running Dask "
@@ -224,9 +221,7 @@ def _add_studies(sub: Any) -> None:
     p.set_defaults(func=cmd_sweep)
 
     p = _sub(sub, "export", "write a case as a PySPH 1.0b2 application (its MPI path)",
-             "  pysph-edu export dam_break --to pysph dam_break_pysph.py\n"
-             "  pysph-edu export still_tank_eos --set dx=0.005 --to pysph tank.py\n"
-             "  pysph-edu export --list")
+             _lines("export", after=("pysph-edu export --list",)))
     p.add_argument("case", nargs="?", help=CASE_HELP)
     p.add_argument("file", nargs="?", help="the Python file to write")
     p.add_argument("--to", default="pysph", choices=("pysph",), help="the research code")
@@ -237,14 +232,13 @@ def _add_studies(sub: Any) -> None:
     p.set_defaults(func=cmd_export)
 
     p = _sub(sub, "study", "the convergence study or the boundary variants of the plate",
-             "  pysph-edu study convergence\n"
-             "  pysph-edu study convergence --sizes 50,70,90 --kernels cubic_spline\n"
-             "  pysph-edu study boundaries")
+             _lines("study"))
     p.add_argument("kind", choices=("convergence", "boundaries", "laplacian"),
                    help="convergence: sizes x kernels; boundaries: type I/II with/without CSPM; "
                    "laplacian: the three Laplacians on jittered lattices, 25 to 100 per side")
-    p.add_argument("--case", default="heat_plate",
-                   help="a heat-plate case (default heat_plate): the studies are the plate's")
+    p.add_argument("--case", default=None,
+                   help="a case of a problem that has the study (default: that problem's "
+                   "first demo case, the heat plate's)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
     p.add_argument("--sizes", default="50,60,70,80,90", help="particles per side, comma-separated")
     p.add_argument("--kernels", default="lucy_quartic,cubic_spline,new_quartic,quintic_spline,"
@@ -254,8 +248,7 @@ def _add_studies(sub: Any) -> None:
     p.set_defaults(func=cmd_study)
 
     p = _sub(sub, "compare", "run a case twice, with one routine or key changed",
-             "  pysph-edu compare heat_plate --toggle cspm\n"
-             "  pysph-edu compare dam_break --toggle av_alpha=0.1 --set t_end=0.3")
+             _lines("compare"))
     p.add_argument("case", help=CASE_HELP)
     p.add_argument("--toggle", required=True, metavar="ROUTINE|KEY=VALUE",
                    help="a switch to flip (cspm, artificial_viscosity, ...) or key=value")
@@ -266,7 +259,7 @@ def _add_studies(sub: Any) -> None:
     p.set_defaults(func=cmd_compare)
 
     p = _sub(sub, "demo", "every case of the paper with its figures and tables",
-             "  pysph-edu demo\n  pysph-edu demo --out out/demo --workers 2")
+             _lines("demo", ("pysph-edu demo", "pysph-edu demo --out out/demo --workers 2")))
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--workers", type=int, default=2, help="processes for the studies (default 2)")
     p.set_defaults(func=cmd_demo)

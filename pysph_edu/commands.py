@@ -27,7 +27,7 @@ from .errors import (
     LateInterrupt,
 )
 from .explain import plot_flowchart
-from .export import SUPPORTED, export
+from .export import export, supported
 from .figures import make_all, study_case, write_index
 from .kernels import kernel_name, lattice_table
 from .paths import one_line, shell_command, shown
@@ -57,7 +57,7 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
 
 def default_folder(name: str, overrides: Sequence[str], root: str = "out") -> Path:
     """``out/<case>`` for the case as it is; each ``--set`` variant gets its own folder,
-    named after its overrides (``out/heat_plate--kernel=lucy_quartic--particles_per_side=90``)."""
+    named after its overrides (``out/my_case--kernel=lucy_quartic--particles_per_side=90``)."""
     parts = [name]
     for pair in sorted(overrides):
         key, _, value = pair.partition("=")
@@ -298,6 +298,8 @@ def cmd_study(args: argparse.Namespace) -> int:
         print(laplacian_table(rows))
         print(f"figure: {plot_laplacian_study(rows, out / 'laplacian.png')}")
         return 0
+    if args.case is None:
+        args.case = study_case(args.kind)  # the first demo case of the problem that has it
     require_study(load_case(args.case, _overrides(args.set)), args.kind,
                   f"study {args.kind} --case {args.case}")
     try:
@@ -312,7 +314,8 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     if args.list:
-        print(f"pysph-edu export --to pysph: {SUPPORTED}")
+        names = [n for n, problem in BUNDLED.items() if "pysph" in getattr(problem, "exports", ())]
+        print(f"pysph-edu export --to pysph: {supported(names)}")
         return 0
     if not args.case or not args.file:
         raise CaseError("export: give CASE and FILE.py (or --list)")

@@ -4,13 +4,14 @@ The dam break's data (Martin & Moyce 1952, Koshizuka & Oka 1996, Lobovsky et al.
 in ``pysph_edu/data``), TrixiParticles' published runs of the same tank (a second code,
 not an experiment), Ritter's dry-bed front, and the measures a free surface is compared by:
 the water depth and its front, the mark times and the offset dT0, the late slope, the
-energy budget's figures, the wall pressure's impact and plateau (:func:`dam_break_figures`,
+energy budget's figures, the wall pressure's impact and plateau (:func:`free_surface_figures`,
 :func:`front_validation`, :func:`probe_figures`).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -81,9 +82,9 @@ def _read_csv(path: Path) -> NDArray:
     return np.array(rows)
 
 
-SECOND_CODE_FILES = {40: "trixiparticles_dam_break_2d_wcsph_H40.csv",
-                     80: "trixiparticles_dam_break_2d_wcsph_H80.csv",
-                     400: "trixiparticles_dam_break_2d_wcsph_H400.csv"}
+SECOND_CODE_FILES = {int(match.group(1)): path.name
+                     for path in sorted(_data_dir().glob("trixiparticles_*_H*.csv"))
+                     if (match := re.search(r"_H(\d+)\.csv$", path.name))}
 """TrixiParticles.jl's published 2D reference runs of the dam break of Lobovsky et al.'s shape
 (MIT licence; their settings in each file's header), by H/dx."""
 
@@ -178,7 +179,7 @@ def best_shift(t_sim: NDArray, z_sim: NDArray, points: NDArray, lo: float, hi: f
     return float(shifts[i]), means[i]
 
 
-def dam_break_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
+def free_surface_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
     """The front Z = x/a against T = t sqrt(2g/a) and the residual column against
     tau = t sqrt(g/a), compared with the experiments over the windows they are defined on."""
     geo, g = case.geometry, case.physics.gravity
@@ -221,10 +222,10 @@ def dam_break_figures(case: Case, hist: dict[str, NDArray]) -> dict[str, Any]:
         figures.update({"height_error_mean": float(rel.mean()),
                         "height_error_max": float(rel.max()),
                         "height_window_tau": HEIGHT_WINDOW_TAU})
-    return figures | dam_break_histories(hist)
+    return figures | free_surface_histories(hist)
 
 
-def dam_break_histories(hist: dict[str, NDArray]) -> dict[str, Any]:
+def free_surface_histories(hist: dict[str, NDArray]) -> dict[str, Any]:
     """The histories of every dam break, whatever its column's shape (thinned, as (t, value)
     rows): the tip front, the depth front, the height at the back wall, the kinetic energy."""
     out = {f"{name}_raw": thin(np.column_stack([hist["t"], hist[name]]))

@@ -18,11 +18,11 @@ from pathlib import Path
 from typing import Any
 
 from ._fortran import STAGE_OF_MODULE, fortran_dir
-from .case import Case, fixed_routines
-from .case_files import bundled_cases
+from .case import Case, CaseError, fixed_routines
+from .case_files import bundled_cases, parse_overrides
 from .driver import run
 from .plotting import save_figure, subplots
-from .problems import load_case
+from .problems import BUNDLED, by_section, load_case
 
 TOGGLE_OF_ROUTINE = {
     "artificial_viscosity": "artificial_viscosity",
@@ -36,8 +36,9 @@ TOGGLE_OF_ROUTINE = {
 SETTING_OF_ROUTINE = {"predictor_corrector": "integrator=predictor_corrector",
                       "predictor": "integrator=predictor_corrector",
                       "reflect_planes": "boundary=reflection", "summation_density":
-                      "density=summation"}
-"""The --set that makes a case call a routine no bundled case calls (beyond the toggles)."""
+                      "density=summation", "shepard_density": "cspm=true density=summation"}
+"""The --set (one or several, separated by spaces) that makes a case call a routine no
+bundled case calls (beyond the toggles)."""
 
 ALIASES = {
     "tait": "tait_pressure", "eos": "tait_pressure", "laplacian": "laplacian",
@@ -153,6 +154,23 @@ def cases_using(routine: Routine) -> list[str]:
     return [name for name in bundled_cases() if routine.name in _bundled_record(name)]
 
 
+def case_for_setting(routine: Routine, setting: str) -> tuple[str, str]:
+    """A bundled case that calls ``routine`` once given ``setting`` (``KEY=VALUE ...``), and the
+    ``--set`` options that make it do so: ``setting`` alone, or with ``passes=per_equation``
+    (a routine of the per-equation loops is not called in the fused pass), the paper's cases
+    first, seen in the record of a short run. ``("CASE", ...)`` if none does."""
+    paper = [run.case for problem in by_section() for run in getattr(problem, "demo", ())]
+    for settings in (setting.split(), [*setting.split(), "passes=per_equation"]):
+        for name in dict.fromkeys([*paper, *bundled_cases()]):
+            try:
+                case = load_case(name, parse_overrides(settings))
+            except CaseError:
+                continue
+            if routine.name in {r["routine"] for r in record(case)}:
+                return name, " ".join(f"--set {s}" for s in settings)
+    return "CASE", " ".join(f"--set {s}" for s in setting.split())
+
+
 PAPER_EQUATIONS: dict[int, tuple[str, str]] = {
     1: ("f(X) = integral of f(X') delta(X' - X) dX' (the printed one lost its delta)",
         "no routine: the exact identity SPH starts from; there is nothing to compute"),
@@ -194,28 +212,35 @@ def equation_text(number: int) -> str:
 
 
 PYTHON_ROUTINES = {
-    "build_plate": ("problems.heat_plate", "build_plate", "initial_conditions"),
     "build_tank": ("fluid.state", "build_tank", "initial_conditions"),
     "write_snapshot": ("output", "SnapshotWriter", "output"),
 }
 """The routines of the flowchart that are written in Python (the set-up of the particles,
-the integrators, the output): the name a run's record gives them, their module and object."""
+the integrators, the output): the name a run's record gives them, their module and object.
+A problem adds its own (``python_routines``: name -> (object, stage))."""
 
 
 def python_routines() -> list[Routine]:
-    """The Python routines of :data:`PYTHON_ROUTINES`, with their docstrings and source."""
-    found = []
+    """The Python routines of :data:`PYTHON_ROUTINES` and of the bundled problems, with
+    their docstrings and source."""
+    named: list[tuple[str, Any, str]] = []
     for name, (module, attr, stage) in PYTHON_ROUTINES.items():
         obj: Any = importlib.import_module(f"pysph_edu.{module}")
         for part in attr.split("."):
             obj = getattr(obj, part)
+        named.append((name, obj, stage))
+    named += [(name, obj, stage) for problem in BUNDLED.values()
+              for name, (obj, stage) in getattr(problem, "python_routines", {}).items()]
+    found = []
+    for name, obj, stage in sorted(named, key=lambda entry: entry[0]):
         source, line = inspect.getsourcelines(obj)
         doc = (inspect.getdoc(obj) or "").splitlines()
         equations = [f"Eq. ({n})" for n in re.findall(r"Eq\.\s*\((\d+)\)", doc[0] if doc else "")]
-        found.append(Routine(name=name, module=f"pysph_edu.{module}",
+        module = obj.__module__
+        found.append(Routine(name=name, module=module,
                              path=Path(inspect.getsourcefile(obj) or ""), line=line, doc=doc,
                              source=[s.rstrip("\n") for s in source], equations=equations,
-                             python=f"pysph_edu.{module}.{attr}", stage=stage))
+                             python=f"{module}.{obj.__qualname__}", stage=stage))
     return found
 
 
@@ -243,8 +268,9 @@ def describe(routine: Routine) -> str:
     setting = SETTING_OF_ROUTINE.get(routine.name) or (
         f"{TOGGLE_OF_ROUTINE[routine.name]}=true" if routine.name in TOGGLE_OF_ROUTINE else "")
     if not users and setting:
-        users = [f"none of the bundled cases; --set {setting} makes one call it (pysph-edu "
-                 f"run dam_break --set {setting})"]
+        name, options = case_for_setting(routine, setting)
+        users = [f"none of the bundled cases; {options} makes one call it (pysph-edu run "
+                 f"{name} {options})"]
     called_as = routine.python or (f"core.{routine.name}" if routine.wrapped
                                    else "- (used inside the core)")
     lines = [f"{routine.name}  ({routine.module}, {routine.where})",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,8 +25,13 @@ PYSPH_KERNELS = {"cubic_spline": "CubicSpline", "wendland_quintic": "WendlandQui
 MOST_OUTPUT_TIMES = 10_000
 """The most output times an exported file asks PySPH for (output.interval against t_end)."""
 
-SUPPORTED = ("still_tank with numerics.pressure = 'full' (still_tank_eos) and dam_break, "
-             "type II walls, kernels " + ", ".join(PYSPH_KERNELS))
+
+
+def supported(names: Sequence[str]) -> str:
+    """What can be exported, in words: the problems ``names`` (those of the registry whose
+    ``exports`` say so) with the settings :func:`check_exportable` asks for."""
+    return (f"the problems {', '.join(names)} with numerics.pressure = 'full', type II walls, "
+            "kernels " + ", ".join(PYSPH_KERNELS))
 
 
 _CODE = '''import os
@@ -107,7 +113,7 @@ def check_exportable(case: Case) -> None:
     n, src = case.numerics, case.source
     if n.pressure != "full":
         raise CaseError(f"{src}: export --to pysph: numerics.pressure = {n.pressure!r}: PySPH "
-                        "has no modified pressure; supported: 'full' (still_tank_eos)")
+                        "has no modified pressure; supported: 'full'")
     if n.boundary != "type2":
         raise CaseError(f"{src}: export --to pysph: numerics.boundary = {n.boundary!r}: "
                         "supported: 'type2' (PySPH's boundary particles)")
@@ -211,7 +217,7 @@ def export(case: Case, to: str, path: str | Path, overwrite: bool = False) -> Pa
                         "replace it")
     if to not in getattr(case.problem, "exports", ()):  # a problem that can be carried over
         raise CaseError(f"{case.source}: export --to {to}: the {case.case.problem} problem is "
-                        f"not supported; supported: {SUPPORTED}")
+                        "not supported (pysph-edu export --list: what is)")
     text = case.problem.export_text(case, to)
     write_text(path, text)
     return path

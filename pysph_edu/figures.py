@@ -49,8 +49,9 @@ def _caption(name: str, text: str) -> None:
 
 
 def fig2_influence_domain(out: Path) -> Path:
-    """Fig. 2: a particle, its influence domain of radius kh and its neighbours."""
-    case = load_case("dam_break")
+    """Fig. 2: a particle, its influence domain of radius kh and its neighbours, in the
+    paper's last case (Sect. 5.3), as the paper draws it."""
+    case = load_case(demo_runs()[-1].case)
     start = case.problem.start(case).snapshot()  # steps 1 and 2: the particles at t = 0
     x = start["x"][start["kind"] == KIND_REAL]
     r_cut = case.numerics.support_radius * case.geometry.dx  # kh

@@ -155,7 +155,7 @@ def gate_label(case: Any) -> str:
     return GATE_LABELS[geo.gate].format(speed=geo.gate_speed)
 
 
-def plot_dam_break_comparison(result: Any, path: str | Path | None,
+def plot_front_and_height(result: Any, path: str | Path | None,
                               experiments: bool = True) -> Any:
     """Surge front and residual column height against the experiments, with no time shift and
     after the one shift of T that fits Martin & Moyce best (dashed); a column of another shape
@@ -291,7 +291,7 @@ def animation_figure(result: Any, files: Sequence[Path]) -> tuple[Figure, Any, A
     return fig, sc, title
 
 
-def plot_compare_still_tank(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
+def plot_compare_hydrostatic(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
     """Two runs of a still tank side by side, each against rho0 g (H - y)."""
     fig, axes = compare_axes(results)
     for ax, (label, r) in zip(axes, results, strict=False):
@@ -313,7 +313,7 @@ def plot_compare_still_tank(results: Sequence[tuple[str, Any]], path: str | Path
     return compare_done(fig, results, path)
 
 
-def plot_compare_dam_break(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
+def plot_compare_fronts(results: Sequence[tuple[str, Any]], path: str | Path | None) -> Any:
     """Two runs of a dam break side by side, their fronts against Martin & Moyce."""
     fig, axes = compare_axes(results)
     mm = load_points("martin_moyce_front")
@@ -373,7 +373,7 @@ def plot_channel_profiles(result: Any, path: str | Path | None) -> Any:
     return save_figure(fig, path)
 
 
-def plot_taylor_green(result: Any, exact_velocity: Any, path: str | Path | None) -> Any:
+def plot_vortex_decay(result: Any, exact_velocity: Any, path: str | Path | None) -> Any:
     """The Taylor-Green vortex: (a) the largest speed over time against the exact decay
     U e^(bt), with the L1 error of the speed on a second axis; (b) each particle's speed
     error |v| - |v_exact| at the end, on the positions it has then."""

@@ -177,7 +177,7 @@ def load(folder: str | Path, case: str | Path | None = None) -> Run:
     """
     if not isinstance(folder, (str, Path)):
         raise TypeError(f"load: give the folder of a run (a str or Path, such as "
-                        f"'out/dam_break'), not {folder!r}")
+                        f"'out/my_case'), not {folder!r}")
     folder = Path(folder)
     if not (folder / "summary.json").is_file():
         raise FileNotFoundError(f"{shown(folder)}: no summary.json: not the folder of a run")

@@ -20,6 +20,7 @@ from .errors import CaseError, Interrupted, RunsFailed
 from .kernels import KERNEL_IDS, support_factor
 from .output import write_text
 from .plotting import save_figure, subplots
+from .problems import BUNDLED
 from .progress import clock, deferred_interrupt, say
 from .search import neighbour_lists, pair_list
 
@@ -41,9 +42,11 @@ COLUMNS = ("label", "kernel", "particles_per_side", "boundary", "cspm", "steps",
 def require_study(case: Case, kind: str, what: str) -> None:
     """A study is one that the case's problem has (``problem.studies``); one line if not."""
     if kind not in getattr(case.problem, "studies", ()):
-        raise CaseError(f"{what}: the {kind} study is the heat plate's (problem "
-                        f"heat_diffusion), not {case.case.problem}'s; allowed: a heat-plate case "
-                        "such as heat_plate")
+        having = [f"{name} (such as {problem.demo[0].case})" if getattr(problem, "demo", ())
+                  else name for name, problem in BUNDLED.items()
+                  if kind in getattr(problem, "studies", ())]
+        raise CaseError(f"{what}: the {kind} study is not one of the {case.case.problem} "
+                        f"problem's; allowed: a case of the problem {', '.join(having)}")
 
 
 def _study_row(label: str, row: dict[str, Any]) -> dict[str, Any] | None:

@@ -4,7 +4,7 @@ A sweep is a TOML file (``sweeps/*.toml``)::
 
     [sweep]
     name = "convergence"
-    case = "heat_plate"                 # a bundled case or a case file
+    case = "my_case.toml"               # a bundled case or a case file
     x = "particles_per_side"            # the swept quantity of the figure
     y = "mean_abs_error"                # the summary figure drawn against it
     [set]                               # overrides of every variant (optional)
@@ -31,7 +31,7 @@ import math
 import os
 import time
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,12 +39,13 @@ from typing import Any
 from .case import Case, CaseError, locate
 from .case_files import names_a_file, resolve_case_path
 from .engine import SWEEP_MARK, VARIANT_MARK, DaskEngine, Job, LocalEngine
-from .errors import Interrupted, RunFolderError
+from .errors import Interrupted, RunFolderError, RunsFailed
 from .output import package_version, write_json, write_text
 from .paths import inside, safe_name, shown
 from .plotting import save_figure, subplots
 from .problems import load_case
 from .progress import clock, deferred_interrupt, say
+from .results import load
 
 STATUS_COLUMNS = ("label", "status", "message", "wall_time_s", "folder")
 """The columns of results.csv that come before the variant's values and its summary."""
@@ -294,6 +295,31 @@ def run_cases(jobs: Sequence[tuple[str, Case]], out: str | Path,
         if interrupted():
             raise Interrupted(interrupted())
     return rows
+
+
+def run_measured(jobs: Sequence[tuple[str, Case]], out: str | Path, workers: int = 2,
+                 measure: Callable[[dict[str, Any], Any], dict[str, Any]] | None = None
+                 ) -> dict[str, dict[str, Any]]:
+    """:func:`run_cases` for a validation script: by label, each run's summary, passed with
+    the run rebuilt from its folder (as :func:`pysph_edu.run` returned it: its histories,
+    its particles) through ``measure(summary, result)`` when given; a run that blew up is
+    ``{"blew_up": message}``, its neighbours go on. A run refused or failed otherwise raises
+    :class:`~pysph_edu.errors.RunsFailed` naming it (the script's settings are wrong)."""
+    got: dict[str, dict[str, Any]] = {}
+    failed = []
+    for label, row in run_cases(jobs, out, workers).items():
+        if row.get("status") == "blew up":
+            got[label] = {"blew_up": str(row.get("message", ""))}
+        elif row.get("status") != "ok":
+            failed.append(f"{label} ({row.get('status')}: {row.get('message', '')})")
+        elif measure is None:
+            got[label] = row
+        else:
+            got[label] = measure(row, load(Path(out).absolute() / label).result)
+    if failed:
+        raise RunsFailed(f"{len(failed)} of {len(jobs)} runs did not finish: "
+                         + "; ".join(failed))
+    return got
 
 
 def _jobs(sweep: Sweep, out: Path, resume: bool, rows: dict[str, dict[str, Any]],

@@ -44,8 +44,6 @@ import argparse
 import json
 import math
 import sys
-import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -64,22 +62,9 @@ LEVEL_NAMES = (
 )
 
 
-def one(item: tuple[str, str, dict[str, Any], str]) -> tuple[str, dict[str, Any]]:
-    from pysph_edu import load_case
-    from pysph_edu.errors import BlowUp
-    from pysph_edu.report import run_case
-
-    label, name, overrides, out = item
-    start = time.perf_counter()
-    try:
-        result = run_case(
-            load_case(name, overrides), Path(out) / label, progress=False, overwrite=True
-        )
-    except BlowUp as err:  # a failure stays in its own row; the other runs go on
-        print(f"-- {label}: BLEW UP: {err}", flush=True)
-        return label, {"blew_up": str(err)}
-    print(f"-- {label}: done in {time.perf_counter() - start:.0f} s", flush=True)
-    s = dict(result.summary)
+def with_history(summary: dict[str, Any], result: Any) -> dict[str, Any]:
+    """A run's summary with the histories the study reads, as lists."""
+    s = dict(summary)
     hist = result.history
     s["history"] = {
         k: hist[k].tolist()
@@ -87,7 +72,7 @@ def one(item: tuple[str, str, dict[str, Any], str]) -> tuple[str, dict[str, Any]
                   "centroid_x", "probe_P1")
         if k in hist
     }
-    return label, s
+    return s
 
 
 def front_at(s: dict[str, Any], key: str, big_t: np.ndarray) -> np.ndarray:
@@ -645,8 +630,10 @@ def main(argv: list[str] | None = None) -> int:
     support = load_case("dam_break", extra).numerics.support_radius
     depth = support / resolutions[0]
     items = run_items(args, resolutions, lob, depth, extra)
-    with ProcessPoolExecutor(max(1, args.workers)) as pool:
-        got = dict(pool.map(one, items))
+    from pysph_edu.sweep import run_measured
+
+    got = run_measured([(label, load_case(name, overrides)) for label, name, overrides, _ in items],
+                       args.out, args.workers, with_history)  # the sweeps' engine
 
     blown = [k for k, v in got.items() if "blew_up" in v]
     for k in blown:

@@ -27,13 +27,12 @@ import argparse
 import json
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from dam_break_study import A, T_OF_t
-from validate_fluid import one
+from validate_fluid import run_all
 
 
 def front_z(summary: dict[str, Any], big_t: np.ndarray) -> np.ndarray:
@@ -76,11 +75,10 @@ def main() -> int:
     args = parser.parse_args()
     import pysph_edu.cli  # noqa: F401  (build once here, not in every worker at the same time)
 
-    items = [(label(v, n), ("dam_break", {**o, "dx": A / n, "t_end": T_END, "output": False}),
-              args.out)
-             for n in sorted(args.resolutions, reverse=True) for v, o in VARIANTS.items()]
-    with ProcessPoolExecutor(args.workers) as pool:
-        runs = dict(pool.map(one, items))
+    runs = run_all({label(v, n): ("dam_break", {**o, "dx": A / n, "t_end": T_END,
+                                                "output": False})
+                    for n in sorted(args.resolutions, reverse=True)
+                    for v, o in VARIANTS.items()}, args.out, args.workers)
 
     big_t = np.linspace(0.5, 3.0, 251)
     table: list[dict[str, Any]] = []

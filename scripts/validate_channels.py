@@ -21,8 +21,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -43,22 +41,20 @@ def _runs() -> dict[str, tuple[str, dict[str, Any]]]:
     return runs
 
 
-def one(item: tuple[str, tuple[str, dict[str, Any]], str]) -> tuple[str, dict[str, Any]]:
-    import pysph_edu
+def measures(summary: dict[str, Any], result: Any) -> dict[str, Any]:
+    """A run's summary with the kinetic energy at the end, the run's and the series'
+    profile's on the same particles."""
     from pysph_edu.reference import channel_velocity
 
-    name, (case_name, overrides), out = item
-    case = pysph_edu.load_case(case_name, overrides)
-    result = pysph_edu.run(case, out_dir=Path(out) / name, overwrite=True)
-    s = dict(result.summary)
-    # the kinetic energy of the series' profile at the end, on the same particles
-    tank, nf = result.tank, result.tank.n_fluid
+    s = dict(summary)
+    case, tank = result.case, result.tank
+    nf = tank.n_fluid
     g, p = case.geometry, case.physics
     exact = channel_velocity(tank.x[:nf, 1], s["t_end"], g.width, p.viscosity, p.body_force,
                              p.wall_speed)
     s["kinetic_energy_series"] = float(0.5 * np.sum(tank.m[:nf] * exact**2))
     s["kinetic_energy_end"] = float(0.5 * np.sum(tank.m[:nf, None] * tank.v[:nf] ** 2))
-    return name, s
+    return s
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,9 +62,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="out/validate_channels")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    items = [(k, v, args.out) for k, v in _runs().items()]
-    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-        got = dict(pool.map(one, items))
+    from pysph_edu import load_case
+    from pysph_edu.sweep import run_measured
+
+    jobs = [(k, load_case(flow, overrides)) for k, (flow, overrides) in _runs().items()]
+    got = run_measured(jobs, args.out, args.workers, measures)  # the sweeps' engine
+    blown = {k: s["blew_up"] for k, s in got.items() if "blew_up" in s}
+    for k, why in blown.items():
+        print(f"  [FAIL] {k}: blew up: {why}")
+    if blown:
+        return 1
     failed = 0
 
     def check(name: str, ok: bool, detail: str) -> None:

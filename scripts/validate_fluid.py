@@ -21,9 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -52,25 +50,26 @@ RUNS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 
 
-def one(item: tuple[str, tuple[str, dict[str, Any]], str]) -> tuple[str, dict[str, Any]]:
-    from pysph_edu import load_case
-    from pysph_edu.errors import BlowUp
-    from pysph_edu.report import draw_run_figures, run_case
+FIGURES_OF = ("dam_break_a32", "still_tank_eos_20s")
+"""The runs whose figures are drawn into their folders."""
 
-    label, (name, overrides), out = item
-    start = time.perf_counter()
-    try:
-        result = run_case(load_case(name, overrides), Path(out) / label, progress=False,
-                          overwrite=True)
-        if label in ("dam_break_a32", "still_tank_eos_20s"):
-            draw_run_figures(result, Path(out) / label)
-        summary = result.summary
-    except BlowUp as err:  # a failure stays in its own row; the other runs go on
-        print(f"-- {label}: {name} {overrides} BLEW UP: {err}", flush=True)
-        return label, {"blew_up": str(err)}
-    print(f"-- {label}: {name} {overrides} done in {time.perf_counter() - start:.0f} s",
-          flush=True)
-    return label, summary
+
+def run_all(runs: dict[str, tuple[str, dict[str, Any]]], out: str,
+            workers: int) -> dict[str, dict[str, Any]]:
+    """Every run of ``runs`` (label: case, overrides) into ``out/<label>`` on the sweeps'
+    engine: its summary by label (``{"blew_up": ...}`` for one that blew up); the runs of
+    :data:`FIGURES_OF` drawn."""
+    from pysph_edu import load_case
+    from pysph_edu.report import draw_run_figures
+    from pysph_edu.sweep import run_measured
+
+    def drawn(summary: dict[str, Any], result: Any) -> dict[str, Any]:
+        if result.out_dir is not None and result.out_dir.name in FIGURES_OF:
+            draw_run_figures(result, result.out_dir)
+        return summary
+
+    return run_measured([(label, load_case(name, overrides))
+                         for label, (name, overrides) in runs.items()], out, workers, drawn)
 
 
 def at(raw: list, t: float, column: int) -> float:
@@ -169,9 +168,7 @@ def main() -> int:
     args = parser.parse_args()
     import pysph_edu.cli  # noqa: F401  (an editable install builds here once, not in each worker)
 
-    items = [(label, spec, args.out) for label, spec in RUNS.items()]
-    with ProcessPoolExecutor(args.workers) as pool:
-        s = dict(pool.map(one, items))
+    s = run_all(RUNS, args.out, args.workers)
 
     checks: list[tuple[str, bool, str]] = []
 

@@ -20,8 +20,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -41,17 +39,13 @@ def _runs() -> dict[str, dict[str, Any]]:
     return runs
 
 
-def one(item: tuple[str, dict[str, Any], str]) -> tuple[str, dict[str, Any]]:
-    import pysph_edu
-
-    name, overrides, out = item
-    case = pysph_edu.load_case("taylor_green", overrides)
-    result = pysph_edu.run(case, out_dir=Path(out) / name, overwrite=True)
-    s = dict(result.summary)
+def measures(summary: dict[str, Any], result: Any) -> dict[str, Any]:
+    """A run's summary with the error history's largest value and its time."""
+    s = dict(summary)
     hist = result.history
     k = int(np.nanargmax(hist["l1_velocity_error"]))
     s["l1_largest"], s["l1_largest_t"] = float(hist["l1_velocity_error"][k]), float(hist["t"][k])
-    return name, s
+    return s
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,9 +53,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="out/validate_taylor_green")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    items = [(k, v, args.out) for k, v in _runs().items()]
-    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-        got = dict(pool.map(one, items))
+    from pysph_edu import load_case
+    from pysph_edu.sweep import run_measured
+
+    got = run_measured([(k, load_case("taylor_green", v)) for k, v in _runs().items()],
+                       args.out, args.workers, measures)  # the sweeps' engine
+    blown = {k: s["blew_up"] for k, s in got.items() if "blew_up" in s}
+    for k, why in blown.items():
+        print(f"  [FAIL] {k}: blew up: {why}")
+    if blown:
+        return 1
     failed = 0
 
     def check(name: str, ok: bool, detail: str) -> None:

@@ -124,3 +124,14 @@ def test_the_demo_says_which_overrides_it_applies() -> None:
     text = _overrides_text("still_tank_eos", {"dx": 0.02})
     assert text == "here dx = 0.02 (the case file: 0.01)"
     assert _overrides_text("heat_plate", {}) == ""
+
+
+def test_a_routine_no_case_calls_is_shown_with_a_run_that_calls_it() -> None:
+    # the suggested --set is seen to call the routine in a short run's record: a per-equation
+    # term needs passes=per_equation, the Shepard density both cspm and summation
+    by_name = {r.name: r for r in explain.routines()}
+    assert explain.case_for_setting(by_name["artificial_viscosity"], "artificial_viscosity=true") \
+        == ("still_tank", "--set artificial_viscosity=true --set passes=per_equation")
+    name, options = explain.case_for_setting(by_name["shepard_density"],
+                                             "cspm=true density=summation")
+    assert name != "CASE" and options == "--set cspm=true --set density=summation"

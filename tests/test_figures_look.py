@@ -278,7 +278,7 @@ def test_the_height_plot_names_the_returning_surge(captured, tmp_path: Path) -> 
     assert plotting_fluid._surge_back(tau, height) == 75
     case = pysph_edu.load_case("dam_break", {"dx": 0.146 / 8, "t_end": 1.0, "output": False})
     result = pysph_edu.run(case)
-    plotting_fluid.plot_dam_break_comparison(result, tmp_path / "f.png")
+    plotting_fluid.plot_front_and_height(result, tmp_path / "f.png")
     notes = [t.get_text() for ax in captured[0].axes for t in ax.texts]
     back = plotting_fluid._surge_back(result.history["t"] * np.sqrt(9.81 / 0.146),
                                 result.history["height"])

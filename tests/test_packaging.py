@@ -57,7 +57,7 @@ def test_flowchart_writes_under_out(tmp_path: Path) -> None:
 
 def test_study_of_a_fluid_case_is_refused_up_front() -> None:
     done = cli("study", "boundaries", "--case", "dam_break")
-    assert done.returncode == 2 and "heat plate" in done.stderr
+    assert done.returncode == 2 and "heat_diffusion (such as heat_plate)" in done.stderr
     assert "Traceback" not in done.stderr and done.stderr.count("\n") == 1
 
 

@@ -26,7 +26,7 @@ from .state import Constants, Tank, build_tank, constants
 class TankProblem:
     """What every tank shares: the schema, its rules, the run and the rebuilt result. A
     tank problem adds its name, its reference (:meth:`reference`), its figures and its
-    report (:mod:`pysph_edu.problems.still_tank`, :mod:`pysph_edu.problems.dam_break`, ...)."""
+    report (the tank problems of :mod:`pysph_edu.problems`)."""
 
     name = "tank"
     paper_figure = "Fig. 8"

@@ -186,7 +186,7 @@ class TankRun:
 
     def gate_settings(self) -> dict[str, Any]:
         """The settings of a gate that is lifted (``gate``, ``gate_law``): none in a tank (a
-        dam break's :class:`pysph_edu.problems.dam_break.DamBreakRun` has one)."""
+        dam break's run, which lifts one, gives them)."""
         return {}
 
     def gate_constants(self) -> dict[str, Any]:

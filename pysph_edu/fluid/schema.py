@@ -1,5 +1,5 @@
-"""A fluid case's sections and their rules: the schema of ``cases/still_tank.toml`` and
-``cases/dam_break.toml``, which every fluid problem starts from.
+"""A fluid case's sections and their rules: the schema of the still tank's case and
+the dam break's, which every fluid problem starts from.
 
 Each section is a frozen dataclass whose fields carry their unit, meaning and allowed
 range (:func:`pysph_edu.case.spec`); :func:`check_tank` holds the rules that involve

@@ -29,8 +29,9 @@ from ..case_files import resolve_case_path, schema_rows
 from ..paths import is_safe_name, shown
 from .base import Problem, Report, Run, RunBase
 
-__all__ = ["BUNDLED", "Problem", "Report", "Run", "RunBase", "case_from_dict", "find_problem",
-           "load_case", "schema_markdown"]
+__all__ = ["BUNDLED", "Problem", "Report", "Run", "RunBase", "by_section", "case_from_dict",
+           "default_problem", "examples", "find_problem", "load_case", "public_names",
+           "schema_markdown"]
 
 
 
@@ -70,8 +71,50 @@ class _Bundled(Mapping[str, Problem]):
 BUNDLED: Mapping[str, Problem] = _Bundled()
 """The problems shipped with the package, by the name a case file gives them."""
 
-DEFAULT_PROBLEM = "heat_diffusion"
-"""The problem of a case file that names none (the paper's first case)."""
+
+
+def default_problem() -> str:
+    """The problem of a case file that names none: the bundled problem that says it is
+    (``default = True``; the paper's first case)."""
+    chosen = [name for name, problem in BUNDLED.items() if getattr(problem, "default", False)]
+    if len(chosen) != 1:
+        raise LookupError(f"one bundled problem says default = True, not {len(chosen)}")
+    return chosen[0]
+
+
+def by_section() -> list[Problem]:
+    """The bundled problems in the order of the paper's sections (their first demo run's;
+    a problem without a demo run comes last)."""
+    def section(problem: Problem) -> str:
+        demo = getattr(problem, "demo", ())
+        return demo[0].section if demo else "~"
+    return sorted(BUNDLED.values(), key=section)
+
+
+def examples(command: str) -> list[str]:
+    """The example lines of ``command``'s help (``""``: the command's own help) that the
+    bundled problems give (``examples``), in the order of the paper's sections: the help
+    names no case of its own."""
+    return [line for problem in by_section()
+            for line in getattr(problem, "examples", {}).get(command, ())]
+
+
+def __getattr__(name: str) -> Any:
+    """A name a bundled problem gives the package (:func:`public_names`): a class, so
+    CamelCase; any other name missing here is missing (a submodule not yet imported among
+    them: the import system asks for it first)."""
+    if name[:1].isupper():
+        found = public_names()
+        if name in found:
+            return found[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def public_names() -> dict[str, Any]:
+    """The objects the bundled problems give the package's namespace (``public``:
+    ``pysph_edu.HeatResult``), by name."""
+    return {name: obj for problem in BUNDLED.values()
+            for name, obj in getattr(problem, "public", {}).items()}
 
 _LOADED: dict[tuple[Path, str], Problem] = {}
 
@@ -167,7 +210,7 @@ def _named_problem(data: Mapping[str, Any], folder: Path, source: str) -> Proble
     """The problem of a case file's data, a file of it looked for in ``folder`` (the case
     file's own)."""
     info = data.get("case", {})
-    name = info.get("problem", DEFAULT_PROBLEM) if isinstance(info, Mapping) else None
+    name = info.get("problem", default_problem()) if isinstance(info, Mapping) else None
     return find_problem(name, folder, source)
 
 
@@ -177,7 +220,7 @@ def load_case(name_or_path: str | Path, overrides: Mapping[str, Any] | None = No
     Parameters
     ----------
     name_or_path : str or Path
-        A TOML file, or the name of a bundled case (``"heat_plate"``).
+        A TOML file, or the name of a bundled case (``pysph-edu list``).
     overrides : mapping, optional
         Keys (bare or ``section.key``) and values that replace the file's.
 
@@ -219,7 +262,7 @@ def case_from_dict(data: Mapping[str, Any], source: str,
     whose problem must be the one the data names; ``again`` is the command that does so,
     for the message that asks for it."""
     info = data.get("case", {})
-    name = info.get("problem", DEFAULT_PROBLEM) if isinstance(info, Mapping) else None
+    name = info.get("problem", default_problem()) if isinstance(info, Mapping) else None
     if isinstance(name, str) and name in BUNDLED:
         return build_case(data, source, BUNDLED[name])
     if case_file is None:

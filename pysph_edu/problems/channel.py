@@ -2,8 +2,8 @@
 
 Morris, Fox & Zhu (1997, J. Comput. Phys. 136:214, sect. 5) verified the laminar
 viscosity of Eq. (14) on two flows that have a series solution: Poiseuille flow (a
-body force F along x between walls at rest, :mod:`.poiseuille`) and Couette flow (the
-upper wall set moving at V0 at t = 0, :mod:`.couette`). Both are here one case: the
+body force F along x between walls at rest) and Couette flow (the upper wall set
+moving at V0 at t = 0). Both are here one case: the
 start-up flow from rest between y = 0 and y = L with a force F and an upper wall
 moving at V (:func:`pysph_edu.reference.channel_velocity`). The channel is periodic
 in x over ``particles_along`` spacings (sph_boundaries::periodic_image), its walls are

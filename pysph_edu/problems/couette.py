@@ -26,7 +26,7 @@ class Couette(ChannelProblem):
             raise CaseError(f"{case.source}: physics.body_force = {case.physics.body_force!r}, "
                             f"wall_speed = {case.physics.wall_speed!r}: Couette flow is dragged "
                             "by the upper wall alone; allowed: body_force = 0 and wall_speed "
-                            "nonzero (a body force is poiseuille)")
+                            "nonzero (a body force is the Poiseuille problem)")
 
 
 PROBLEM = Couette()

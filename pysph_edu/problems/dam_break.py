@@ -3,7 +3,7 @@
 The column is narrower than the tank; its surge front and its residual height
 are compared with Martin & Moyce's (1952) and Koshizuka & Oka's (1996)
 measurements over the windows the experiments define them on
-(:func:`pysph_edu.experiments.dam_break_figures`). Beside the paper's measures:
+(:func:`pysph_edu.experiments.free_surface_figures`). Beside the paper's measures:
 
 * the front at a fixed depth h* (``output.front_depth``), a measure that
   converges, with the tip front (the outermost particle) beside it;
@@ -31,11 +31,11 @@ from .._fortran import KIND_VIRTUAL_I, KIND_VIRTUAL_II
 from ..case import Case, CaseError, positive, spec
 from ..experiments import (
     FRONT_DEPTH,
-    dam_break_figures,
-    dam_break_histories,
     depth_front,
     energy_figures,
     experiments_disagreement,
+    free_surface_figures,
+    free_surface_histories,
     lobovsky_shape,
     probe_figures,
     second_code_figures,
@@ -54,11 +54,11 @@ from ..fluid import (
 )
 from ..plotting_fluid import (
     animate,
-    plot_compare_dam_break,
-    plot_dam_break_comparison,
+    plot_compare_fronts,
     plot_energy_budget,
     plot_fig11,
     plot_fig14,
+    plot_front_and_height,
     plot_probes,
 )
 from .base import DemoRun, Report, verdict
@@ -196,6 +196,21 @@ class DamBreak(TankProblem):
     """The bundled cases at the sizes the numbers guard runs them (scripts/golden.py)."""
     demo = (DemoRun("dam_break", "dam_break", "5.3", {}, {"dx": 0.146 / 16}),)
     """The run of the demo and the figure book (figures.make_all): the paper's Fig. 14."""
+    examples = {
+        "": ("pysph-edu run dam_break --set t_end=2          Sect. 5.3 to 2 s",),
+        "run": ("pysph-edu run dam_break --set t_end=2 --out out/db2 --overwrite",
+                "pysph-edu run dam_break --resume out/dam_break      (after Ctrl-C)"),
+        "keys": ("pysph-edu keys dam_break --set dx=0.009125",),
+        "explain": ("pysph-edu explain --case dam_break --json",),
+        "flowchart": ("pysph-edu flowchart dam_break              -> "
+                      "out/flowchart_dam_break.png",),
+        "figures": ("pysph-edu figures out/dam_break             the figures of that run, "
+                    "again",),
+        "sweep": ("pysph-edu sweep sweeps/dam_break_resolution.toml --workers 2",),
+        "export": ("pysph-edu export dam_break --to pysph dam_break_pysph.py",),
+        "compare": ("pysph-edu compare dam_break --toggle av_alpha=0.1 --set t_end=0.3",),
+    }
+    """The lines of ``pysph-edu --help`` (``""``) and its commands' help that use it."""
     paper_figure = "Fig. 15"
     sections = DAM_BREAK_SECTIONS
 
@@ -231,9 +246,9 @@ class DamBreak(TankProblem):
         out: dict[str, Any] = {"particles_stuck_to_walls": stuck_to_walls(case, tank),
                                **energy_figures(history), **probe_figures(case, history)}
         if martin_moyce_shape(case):
-            out.update(dam_break_figures(case, history))
+            out.update(free_surface_figures(case, history))
         else:  # every column's histories are kept; the experiments' shape is compared
-            out.update(dam_break_histories(history))
+            out.update(free_surface_histories(history))
             out["reference"] = ("Lobovsky et al. (2014)" if lobovsky_shape(
                 geo.column_width, geo.column_height, geo.tank_width) else "none")
         if lobovsky_shape(geo.column_width, geo.column_height, geo.tank_width):
@@ -263,7 +278,7 @@ class DamBreak(TankProblem):
         drawn = [plot_fig11(result, out and out / "fig11_initial.png"),
                  plot_fig14(result, out and out / "fig14_dam_break.png")]
         if "front" in result.history:  # every column's; the experiments for theirs
-            drawn.append(plot_dam_break_comparison(result, out and out / "front_and_height.png",
+            drawn.append(plot_front_and_height(result, out and out / "front_and_height.png",
                                                    experiments=martin_moyce_shape(result.case)))
         if "energy_residual" in result.history:
             drawn.append(plot_energy_budget(result, out and out / "energy_budget.png"))
@@ -276,7 +291,7 @@ class DamBreak(TankProblem):
         return drawn
 
     def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
-        return plot_compare_dam_break(results, path)
+        return plot_compare_fronts(results, path)
 
     def report(self, summary: dict[str, Any]) -> Report:
         s = summary

@@ -492,6 +492,32 @@ class HeatPlate:
     """Old spellings a case file may still use (README lists them)."""
     studies = ("convergence", "boundaries")
     """The studies of several runs this problem has (``pysph-edu study``)."""
+    default = True
+    """The problem of a case file that names none: the paper's first case."""
+    python_routines = {"build_plate": (build_plate, "initial_conditions")}
+    """Its routines of the flowchart written in Python (``pysph-edu explain``)."""
+    public = {"HeatResult": HeatResult}
+    """Its names in the package's namespace (``pysph_edu.HeatResult``)."""
+    examples = {
+        "": ("pysph-edu run heat_plate                       the paper's Sect. 5.1 -> "
+             "out/heat_plate/",
+             "pysph-edu run heat_plate --set kernel=wendland_quintic  a variant, in its own "
+             "folder",
+             "pysph-edu compare heat_plate --toggle cspm     one routine flipped, errors "
+             "side by side"),
+        "run": ("pysph-edu run heat_plate",
+                "pysph-edu run heat_plate --set particles_per_side=90 --set "
+                "kernel=lucy_quartic"),
+        "flowchart": ("pysph-edu flowchart heat_plate --format svg --out slides",),
+        "compare": ("pysph-edu compare heat_plate --toggle cspm",),
+        "study": ("pysph-edu study convergence",
+                  "pysph-edu study convergence --sizes 50,70,90 --kernels cubic_spline",
+                  "pysph-edu study boundaries"),
+        "sweep": ("pysph-edu sweep convergence                      (a bundled sweep)",
+                  "pysph-edu sweep convergence --resume             (after Ctrl-C)"),
+        "explain": ("pysph-edu explain build_plate",),
+    }
+    """The lines of ``pysph-edu --help`` (``""``) and its commands' help that use it."""
     demo = (DemoRun("heat_plate", "heat_plate", "5.1"),
             DemoRun("heat_plate_type2", "heat_plate", "5.1", {"boundary": "type2"},
                     {"boundary": "type2"}, beyond=True),

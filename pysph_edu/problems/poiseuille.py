@@ -26,7 +26,8 @@ class Poiseuille(ChannelProblem):
             raise CaseError(f"{case.source}: physics.wall_speed = {case.physics.wall_speed!r}, "
                             f"body_force = {case.physics.body_force!r}: Poiseuille flow is "
                             "driven by the body force between walls at rest; allowed: "
-                            "wall_speed = 0 and body_force nonzero (a moving wall is couette)")
+                            "wall_speed = 0 and body_force nonzero (a moving wall is the "
+                            "Couette problem)")
 
 
 PROBLEM = Poiseuille()

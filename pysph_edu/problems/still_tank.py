@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..case import Case, CaseError
 from ..fluid import Tank, TankProblem, absolute_pressure, centreline_profile
-from ..plotting_fluid import animate, plot_compare_still_tank, plot_fig11, plot_fig12
+from ..plotting_fluid import animate, plot_compare_hydrostatic, plot_fig11, plot_fig12
 from ..reference import hydrostatic_figures
 from .base import DemoRun, Report, verdict
 
@@ -31,6 +31,12 @@ class StillTank(TankProblem):
     demo = (DemoRun("still_tank", "still_tank", "5.2", {"dx": 0.02}, {"dx": 0.05}),
             DemoRun("still_tank_eos", "still_tank_eos", "5.2", {"dx": 0.02}, {"dx": 0.05}))
     """The runs of the demo and the figure book (figures.make_all)."""
+    examples = {
+        "": ("pysph-edu check still_tank_eos --set dx=0.005  validate without running",),
+        "check": ("pysph-edu check still_tank_eos --set dx=0.005",),
+        "export": ("pysph-edu export still_tank_eos --set dx=0.005 --to pysph tank.py",),
+    }
+    """The lines of ``pysph-edu --help`` (``""``) and its commands' help that use it."""
     paper_figure = "Fig. 13"
     hydrostatic = True
 
@@ -40,8 +46,8 @@ class StillTank(TankProblem):
         if abs(g.column_width - g.tank_width) > 1e-12:
             raise CaseError(f"{case.source}: geometry.column_width = {g.column_width!r}: a "
                             "still tank is full from wall to wall: allowed column_width = "
-                            f"tank_width = {g.tank_width!r} (a narrower column is the dam_break "
-                            "problem)")
+                            f"tank_width = {g.tank_width!r} (a narrower column breaks: another "
+                            "problem, the dam break's)")
 
     def reference(self, case: Case, tank: Tank, history: dict[str, NDArray]) -> dict[str, Any]:
         y_line, p_line = centreline_profile(case, tank)
@@ -69,7 +75,7 @@ class StillTank(TankProblem):
         return drawn
 
     def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
-        return plot_compare_still_tank(results, path)
+        return plot_compare_hydrostatic(results, path)
 
     def report(self, summary: dict[str, Any]) -> Report:
         s = summary

@@ -41,7 +41,7 @@ from ..fluid import (
     switches,
 )
 from ..kernels import kernel, support_factor
-from ..plotting_fluid import plot_taylor_green
+from ..plotting_fluid import plot_vortex_decay
 from .base import Report, verdict
 
 
@@ -255,11 +255,11 @@ class TaylorGreen(TankProblem):
 
     def figures(self, result: Any, out: Path | None) -> list[Any]:
         """The largest speed's decay against the exact one, and the error field at the end."""
-        return [plot_taylor_green(result, exact_velocity,
+        return [plot_vortex_decay(result, exact_velocity,
                                   out and out / "taylor_green_decay.png")]
 
     def compare_figure(self, results: Sequence[tuple[str, Any]], path: Path | None) -> Any:
-        return plot_taylor_green(results[0][1], exact_velocity, path) if results else None
+        return plot_vortex_decay(results[0][1], exact_velocity, path) if results else None
 
     def report(self, summary: dict[str, Any]) -> Report:
         s = summary

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import ast
 import inspect
+import re
+from pathlib import Path
 
 from pysph_edu.case import SECTION_NAMES
 from pysph_edu.case_files import bundled_cases
@@ -51,3 +53,45 @@ def test_each_bundled_case_gets_its_problem_object() -> None:
                      "oscillating_drop": "OscillatingDrop"}
     moved = load_case("heat_plate").with_(particles_per_side=12)
     assert moved.problem is BUNDLED["heat_diffusion"]
+
+
+def _problem_modules() -> dict[str, set[str]]:
+    """Each bundled problem's own modules in problems/: the one that defines it, those named
+    after it (heat_plate_schema) and the problems' modules it builds on (channel, drop)."""
+    folder = Path(inspect.getsourcefile(BUNDLED["heat_diffusion"].__class__)).parent
+    own: dict[str, set[str]] = {}
+    for name, problem in BUNDLED.items():
+        stem = type(problem).__module__.rsplit(".", 1)[1]
+        tree = ast.parse((folder / f"{stem}.py").read_text(encoding="utf-8"))
+        used = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                and node.level == 1 and node.module}
+        own[name] = {stem, *(p.stem for p in folder.glob(f"{stem}_*.py")),
+                     *(u for u in used if (folder / f"{u}.py").is_file() and u != "base")}
+    return own
+
+
+def test_a_problem_is_named_only_in_its_own_modules() -> None:
+    # the demo, the golden record, the figures, the help and the defaults take every problem
+    # from the registry: no other module of the package names one
+    package = Path(inspect.getsourcefile(Problem)).parent.parent
+    own = _problem_modules()
+    for name, problem in BUNDLED.items():
+        stem = type(problem).__module__.rsplit(".", 1)[1]
+        words = re.compile(rf"\b({re.escape(name)}|{re.escape(stem)})\b")
+        naming = {p.relative_to(package).as_posix() for p in package.rglob("*.py")
+                  if words.search(p.read_text(encoding="utf-8"))}
+        allowed = {f"problems/{m}.py" for m in own[name]}
+        assert naming <= allowed, (name, sorted(naming - allowed))
+
+
+def test_the_registry_gives_the_default_problem_and_the_help(tmp_path: Path) -> None:
+    from pysph_edu.cli import build_parser
+    from pysph_edu.problems import default_problem, examples
+
+    assert default_problem() == "heat_diffusion"
+    (tmp_path / "plain.toml").write_text('[case]\nname = "plain"\n')  # names no problem
+    assert load_case(tmp_path / "plain.toml").case.problem == "heat_diffusion"
+    lines = examples("run")
+    assert lines and all(line.startswith("pysph-edu run ") for line in lines)
+    text = build_parser().format_help()
+    assert all(line in text for line in examples("")), text
