@@ -18,7 +18,7 @@ UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operat
 	problems/test_passes.py problems/test_channels.py problems/test_taylor_green.py \
 	fortran/test_budget.py fortran/test_free_surface_terms.py test_properties.py
 
-.PHONY: demo test test-checked validate front-study bench bench-peer setup lint lab clean
+.PHONY: demo test test-full test-full-only test-checked validate front-study bench bench-peer setup lint lab clean
 
 setup:
 	@PYTHON=$(PYTHON) VENV=$(VENV) ./scripts/bootstrap.sh
@@ -26,9 +26,18 @@ setup:
 demo: setup
 	$(BIN)/pysph-edu demo --out $(OUT)/demo
 
-# two processes (pytest-xdist), a line of progress at least every 45 s (tests/conftest.py)
+# two processes (pytest-xdist), a line of progress at least every 45 s with the count done of
+# the total (tests/conftest.py). `make test`: every regression check at a reduced size, without
+# the tests marked `full`; `make test-full`: those too (the 200-variant fuzz, the fresh-machine
+# set-up, every command README and --help give, the figure book, the notebooks), then the
+# checked build. .ci/run runs make test, then make test-full's own part.
 test: setup
-	PYSPH_EDU_NOTEBOOKS=required $(BIN)/python -P -m pytest -q -n 2 --durations=15 tests
+	$(BIN)/python -P -m pytest -q -n 2 --durations=10 -m "not full" tests
+
+test-full: test test-full-only
+
+test-full-only: setup
+	PYSPH_EDU_NOTEBOOKS=required $(BIN)/python -P -m pytest -q -n 2 --durations=10 -m full tests
 	@$(MAKE) --no-print-directory test-checked
 
 # The unit tests again against a build with -fcheck=all and floating-point traps

@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.patches import Circle, Rectangle
 
 from ._fortran import KIND_REAL, core
 from .driver import run_or_stop
@@ -51,6 +50,7 @@ def _caption(name: str, text: str) -> None:
 def fig2_influence_domain(out: Path) -> Path:
     """Fig. 2: a particle, its influence domain of radius kh and its neighbours, in the
     paper's last case (Sect. 5.3), as the paper draws it."""
+    from matplotlib.patches import Circle  # here: not at the command's start-up
     case = load_case(demo_runs()[-1].case)
     start = case.problem.start(case).snapshot()  # steps 1 and 2: the particles at t = 0
     x = start["x"][start["kind"] == KIND_REAL]
@@ -94,6 +94,7 @@ def fig2_influence_domain(out: Path) -> Path:
 
 def fig3_search(out: Path) -> Path:
     """Fig. 3: direct search against the grid (cell linked list) on the same particles."""
+    from matplotlib.patches import Circle, Rectangle  # here: not at the command's start-up
     rng = np.random.default_rng(3)
     x = rng.uniform(0, 1, size=(400, 2))
     r_cut = 0.12
@@ -222,6 +223,7 @@ def fig5_collision(out: Path) -> Path:
 
 def fig7_supports(out: Path) -> Path:
     """Fig. 7: a complete and a truncated support in the plate, with the kernel's discrete sum."""
+    from matplotlib.patches import Circle  # here: not at the command's start-up
     n, dx = 50, 1.0 / 50
     g = (np.arange(n) + 0.5) * dx
     xx, yy = np.meshgrid(g, g)

@@ -9,16 +9,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ._fortran import KIND_REAL
 from .kernels import KERNEL_TITLES
 from .output import atomic_path
 from .reference import stop_rule_floor
+
+if TYPE_CHECKING:  # matplotlib is loaded by the first figure, not by the command's start-up
+    from matplotlib.figure import Figure
 
 
 def subplots(nrows: int = 1, ncols: int = 1, **kw: Any) -> tuple[Figure, Any]:
@@ -29,6 +30,9 @@ def subplots(nrows: int = 1, ncols: int = 1, **kw: Any) -> tuple[Figure, Any]:
     desktop window) as it was.
     """
     squeeze = kw.pop("squeeze", True)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=kw.pop("figsize", None))
     FigureCanvasAgg(fig)
     return fig, fig.subplots(nrows, ncols, squeeze=squeeze, **kw)

@@ -11,10 +11,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ._fortran import KIND_VIRTUAL_II
 from .experiments import load_points, ritter_front
@@ -22,6 +21,9 @@ from .output import atomic_path
 from .plotting import compare_axes, compare_done, save_figure, subplots
 from .reading import NpzReader, read_npz, snapshot_files
 from .reference import channel_steady_speed, channel_velocity
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def _tank_axes(ax: Any, case: Any) -> None:

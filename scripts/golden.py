@@ -81,10 +81,16 @@ def numbers(name: str) -> dict[str, np.ndarray]:
     return out
 
 
-def everything() -> dict[str, np.ndarray]:
+def everything(missing_ok: bool = False) -> dict[str, np.ndarray]:
+    """:func:`numbers` of every case; with ``missing_ok`` (an older revision, run by
+    --against), a case that revision does not have is left out."""
     result: dict[str, np.ndarray] = {}
     for name in CASES:
-        result.update(numbers(name))
+        try:
+            result.update(numbers(name))
+        except Exception as err:  # noqa: BLE001 - only "no such case" is let through
+            if not (missing_ok and "no case named" in str(err)):
+                raise
     return result
 
 
@@ -106,7 +112,7 @@ spec = importlib.util.spec_from_file_location("golden_now", sys.argv[1])
 golden = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(golden)
 golden.CASES = json.loads(sys.argv[2])
-numpy.savez(sys.argv[3], **golden.everything())
+numpy.savez(sys.argv[3], **golden.everything(missing_ok=True))
 """
 """What --against runs with the revision's package first on the path: this script's own
 :func:`everything`, for this checkout's cases and sizes, through the public API that every
@@ -187,7 +193,17 @@ def main(argv: list[str] | None = None) -> int:
     else:
         with np.load(GOLDEN) as data:
             then, what = {k: data[k] for k in data.files}, GOLDEN.name
+    older = {key.split("/", 1)[0] for key in then}
+    if args.against:  # the cases a revision did not have yet are said, not compared
+        now = {k: v for k, v in now.items() if k.split("/", 1)[0] in older}
     bad = differences(now, then)
+    for name in CASES:
+        if name not in older:
+            print(f"  {name}: not a case at {what}")
+        else:
+            mine = [key for key in bad if key.startswith(f"{name}/")]
+            said = "yes" if not mine else f"no ({len(mine)} differ)"
+            print(f"  {name}: bit for bit equal: {said}")
     print(f"{len(now)} numbers and arrays against {what} ({len(then)}); bit for bit equal: "
           f"{'yes' if not bad else 'no'}")
     for key in bad[:40]:

@@ -42,7 +42,7 @@ class _Heartbeat:
     def __init__(self) -> None:
         import threading
 
-        self.current, self.done = "", 0
+        self.current, self.done, self.total = "", 0, 0
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._beat, daemon=True)
 
@@ -52,7 +52,8 @@ class _Heartbeat:
 
         start = time.monotonic()
         while not self.stop.wait(self.EVERY):
-            print(f"\n[{time.monotonic() - start:.0f} s: {self.done} tests done, running "
+            of = f" of {self.total}" if self.total else ""
+            print(f"\n[{time.monotonic() - start:.0f} s: {self.done}{of} tests done, running "
                   f"{self.current}]", file=sys.__stderr__, flush=True)
 
 
@@ -61,6 +62,15 @@ _HEART = _Heartbeat()
 
 def pytest_sessionstart(session: pytest.Session) -> None:
     _HEART.thread.start()
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    _HEART.total = len(session.items)  # after -m's selection; with workers, theirs below
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_node_collection_finished(node: object, ids: list[str]) -> None:
+    _HEART.total = len(ids)
 
 
 def pytest_runtest_logstart(nodeid: str, location: tuple) -> None:

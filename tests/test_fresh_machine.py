@@ -7,7 +7,7 @@ bootstrap uses. A meson, ninja or f2py installed anywhere else on the
 developer's machine is therefore invisible, as it is on a fresh machine. The
 package is then imported from the clone's venv, still with that PATH.
 
-It takes about a minute (pip's cache is used) and `make test` runs it.
+It takes about a minute (pip's cache is used) and `make test-full` runs it.
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ def _tool_folder(where: Path) -> Path:
 
 
 @pytest.mark.fresh_machine
+@pytest.mark.full
 def test_make_setup_with_only_the_system_tools(tmp_path: Path) -> None:
     if not (ROOT / ".git").exists():
         pytest.fail("the tests must run in a git checkout: this test clones it")

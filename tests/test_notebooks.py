@@ -1,7 +1,7 @@
 """The notebooks (``notebooks/*.py``, jupytext percent scripts) executed as notebooks, small
 (``PYSPH_EDU_QUICK=1``), in a Jupyter kernel: no cell may raise or write to stderr (where a
-warning goes). They need the extra ``pip install .[notebooks]``, which ``make test`` installs;
-with ``PYSPH_EDU_NOTEBOOKS=required`` (``make test`` sets it) a missing extra fails instead
+warning goes). They need the extra ``pip install .[notebooks]``, which ``make setup`` installs;
+with ``PYSPH_EDU_NOTEBOOKS=required`` (``make test-full`` sets it) a missing extra fails instead
 of skipping."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.py"))
 
 
 def _needed(module: str):
-    """The module, or a skip; ``make test`` asks for it (PYSPH_EDU_NOTEBOOKS=required)."""
+    """The module, or a skip; ``make test-full`` asks for it (PYSPH_EDU_NOTEBOOKS=required)."""
     if os.environ.get("PYSPH_EDU_NOTEBOOKS") == "required":
         return __import__(module)
     return pytest.importorskip(module)
@@ -32,6 +32,7 @@ def test_there_is_one_per_problem_and_one_on_the_toggles() -> None:
         assert 'os.environ.get("PYSPH_EDU_QUICK")' in text, path.name
 
 
+@pytest.mark.full
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_the_notebook_runs_without_an_error_or_a_warning(path: Path, tmp_path: Path,
                                                          monkeypatch) -> None:

@@ -123,6 +123,7 @@ def test_compare_command(tmp_path: Path) -> None:
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
 
 
+@pytest.mark.full
 def test_figures_command_writes_every_figure_of_its_index(tmp_path: Path) -> None:
     index = figures.make_all(tmp_path, quick=True)
     text = index.read_text()

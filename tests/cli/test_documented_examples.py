@@ -23,6 +23,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.full  # every command README and --help give: make test-full
+
 REPO = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
 CAP = 6.0
