@@ -1,6 +1,8 @@
 # pysph-edu: everything from a fresh Debian/Ubuntu machine with Python 3.11+.
 #   make demo      the paper's cases with their figures and reference comparisons
-#   make test      the regression tests (reduced sizes, a few minutes at most)
+#   make test      the regression tests at reduced sizes (5 min on two idle cores, the first
+#                  build 1.5 min more); make test-full adds the fuzz, the fresh machine, every
+#                  documented command, the notebooks and the checked build (6.5 min more)
 #   make validate  the full-resolution validations, with the figures quoted in the issues
 #                  (the drops at R/dx 20, 40, 80; the second code at H/40, H/80; the dam
 #                  break's study at a/16 to a/128 and H/20 to H/80: two hours and more)

@@ -80,10 +80,19 @@ class _Intermixed(argparse.ArgumentParser):
             self._inner = False
 
 
+QUIET_HELP = ("no progress bars and no news lines on standard error (the results are still "
+              "printed)")
+
+
 def _sub(sub: Any, name: str, help_text: str, examples: str) -> argparse.ArgumentParser:
-    return sub.add_parser(name, help=help_text, description=help_text,
-                          epilog="examples:\n" + examples + "\n\n" + EXIT_TEXT,
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(name, help=help_text, description=help_text,
+                       epilog="examples:\n" + examples + "\n\n" + EXIT_TEXT,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    # -q after the command too (pysph-edu run CASE -q), as before it; SUPPRESS keeps a -q
+    # given before the command when this one is absent
+    p.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                   help=QUIET_HELP)
+    return p
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -94,9 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=epilog(), formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"pysph-edu {package_version()}",
                         help="print the version and exit")
-    parser.add_argument("-q", "--quiet", action="store_true",
-                        help="no progress bars and no news lines on standard error (the "
-                        "results are still printed)")
+    parser.add_argument("-q", "--quiet", action="store_true", help=QUIET_HELP)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 parser_class=_Intermixed)
 

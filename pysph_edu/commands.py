@@ -132,15 +132,14 @@ def cmd_run(args: argparse.Namespace) -> int:
             return signal_exit(err)
     names = ["summary.json", "final.npz"] + (["snapshots/"] if case.routines.output else [])
     names += [p.name for p in written]
-    print(f"  results in {shown(out)}/ ({', '.join(names)})")
-    if summary["stopped_by"] == "interrupted":
+    if summary["stopped_by"] == "interrupted":  # said first, with no verdict of a partial run
         again = shell_command("pysph-edu", "run", args.case,
                               *(w for s in args.set for w in ("--set", s)), "--resume", out)
         print(f"interrupted ({summary['interrupted_by']}) at t = {summary['t_end']:.6g} s, step "
-              f"{summary['steps']}: the state was written to {shown(out)}/; continue with: "
-              f"{again}",
-              file=sys.stderr)
+              f"{summary['steps']}: the state was written to {shown(out)}/ ({', '.join(names)}); "
+              f"continue with: {again}", file=sys.stderr)
         return SIGNAL_EXIT[int(getattr(signal, summary["interrupted_by"]))]
+    print(f"  results in {shown(out)}/ ({', '.join(names)})")
     return 0
 
 

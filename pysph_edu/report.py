@@ -25,10 +25,12 @@ def print_summary(summary: dict[str, Any], case: Case) -> None:
 
 def run_case(case: Case, out: Path, progress: bool, resume: bool = False,
              overwrite: bool = False, checkpoint_every: float = CHECKPOINT_EVERY) -> Any:
-    """Run any case into ``out`` and print its comparison; the result."""
+    """Run any case into ``out`` and print its comparison; the result. An interrupted run
+    prints none: its figures are those of a run cut short, not a verdict."""
     result = run(case, out_dir=out, progress=progress, resume=resume, overwrite=overwrite,
                  checkpoint_every=checkpoint_every)
-    print_summary(result.summary, case)
+    if result.summary["stopped_by"] != "interrupted":
+        print_summary(result.summary, case)
     return result
 
 

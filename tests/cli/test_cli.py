@@ -61,9 +61,11 @@ def test_ctrl_c_stops_between_steps_and_writes_the_state(tmp_path: Path) -> None
         assert time.time() < deadline and proc.poll() is None
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert "interrupted" in err and "Traceback" not in err
+    # no verdict of a run cut short, and no "results in" before the word interrupted
+    assert "verdict" not in out and "results in" not in out, out
     summary = json.loads((tmp_path / "res" / "summary.json").read_text())
     assert summary["stopped_by"] == "interrupted"
     assert 2000 <= summary["steps"] < 40000

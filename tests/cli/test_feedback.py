@@ -34,11 +34,12 @@ def test_a_study_says_each_run_as_it_finishes(capsys) -> None:
 
 
 def test_quiet_silences_the_news_but_not_the_results(tmp_path) -> None:
-    def run(*flags: str) -> subprocess.CompletedProcess:
+    def run(*flags: str, after: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
         return subprocess.run([sys.executable, "-m", "pysph_edu", *flags, "run", "heat_plate",
                                "--set", "particles_per_side=10", "--out", str(tmp_path / "o"),
-                               "--overwrite"], capture_output=True, text=True, timeout=300)
-    loud, quiet = run(), run("-q")
-    assert loud.returncode == quiet.returncode == 0
-    assert "writing the figures" in loud.stderr and quiet.stderr == ""
-    assert "largest |T_SPH - T_series|" in quiet.stdout
+                               "--overwrite", *after], capture_output=True, text=True,
+                              timeout=300)
+    loud, quiet, behind = run(), run("-q"), run(after=("-q",))  # before or after the command
+    assert loud.returncode == quiet.returncode == behind.returncode == 0, behind.stderr
+    assert "writing the figures" in loud.stderr and quiet.stderr == "" == behind.stderr
+    assert "largest |T_SPH - T_series|" in quiet.stdout and "largest |T_SPH" in behind.stdout
