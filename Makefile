@@ -15,10 +15,8 @@ BIN := $(VENV)/bin
 OUT ?= out
 
 CHECKED ?= .venv-checked
-UNIT_TESTS := fortran/test_kernels.py fortran/test_search.py fortran/test_operators.py \
-	fortran/test_fluid_units.py fortran/test_periodic.py problems/test_reference.py \
-	problems/test_passes.py problems/test_channels.py problems/test_taylor_green.py \
-	fortran/test_budget.py fortran/test_free_surface_terms.py test_properties.py
+# the tests run again against the checked build: tests/checked_tests.txt
+UNIT_TESTS := $(shell cat tests/checked_tests.txt)
 
 .PHONY: demo test test-full test-full-only test-checked validate front-study bench bench-peer setup lint lab clean
 
@@ -57,20 +55,8 @@ test-checked: setup
 		$(addprefix tests/,$(UNIT_TESTS))
 
 validate: setup
-	@# every script runs, and a FAIL in any of them fails the target at the end
-	@status=0; \
-	$(BIN)/python scripts/validate_heat.py --out $(OUT)/validate || status=1; \
-	$(BIN)/python scripts/validate_fluid.py --out $(OUT)/validate_fluid || status=1; \
-	$(BIN)/python scripts/validate_channels.py --out $(OUT)/validate_channels || status=1; \
-	$(BIN)/python scripts/validate_taylor_green.py --out $(OUT)/validate_taylor_green || status=1; \
-	$(BIN)/python scripts/validate_sweep.py --out $(OUT)/validate_sweep --workers 2 || status=1; \
-	$(BIN)/python scripts/validate_free_surface.py --out $(OUT)/validate_free_surface || status=1; \
-	$(BIN)/python scripts/second_code.py --out $(OUT)/second_code || status=1; \
-	$(BIN)/python scripts/dam_break_study.py --resolutions 16,32,64,128 --gate instant \
-		--lobovsky 20,40,80 --out $(OUT)/dam_break_study || status=1; \
-	$(BIN)/python scripts/dam_break_study.py --resolutions 16,32,64 --gate froude \
-		--out $(OUT)/dam_break_study_froude || status=1; \
-	exit $$status
+	@# every script of scripts/ that declares VALIDATIONS; a FAIL in any fails the target at the end
+	$(BIN)/python scripts/validate.py --out $(OUT)
 
 # not a check: how the dam break's front converges under three choices of dissipation
 front-study: setup

@@ -49,6 +49,14 @@ from typing import Any
 
 import numpy as np
 
+VALIDATIONS = [
+    ("dam_break_study", ["--resolutions", "16,32,64,128", "--gate", "instant",
+                         "--lobovsky", "20,40,80"]),
+    ("dam_break_study_froude", ["--resolutions", "16,32,64", "--gate", "froude"]),
+]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 A = 0.146  # m: the column width a of cases/dam_break.toml
 G = 9.81
 T_OF_t = math.sqrt(2 * G / A)  # T = t sqrt(2 g / a)

@@ -31,6 +31,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+VALIDATIONS = [("second_code", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 GOALS = {"front": 0.02, "onset": 0.03, "plateau": 0.05}
 """The free-surface issue's bars against the second code at the same H/dx."""
 

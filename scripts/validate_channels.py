@@ -25,6 +25,10 @@ from typing import Any
 
 import numpy as np
 
+VALIDATIONS = [("validate_channels", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 ACROSS = (10, 20, 40)
 FLOWS = ("poiseuille", "couette")
 TOLERANCE = 0.005

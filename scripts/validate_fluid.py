@@ -27,6 +27,10 @@ from typing import Any
 
 import numpy as np
 
+VALIDATIONS = [("validate_fluid", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 G = 9.81
 
 RUNS: dict[str, tuple[str, dict[str, Any]]] = {

@@ -28,6 +28,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+VALIDATIONS = [("validate_free_surface", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 ELLIPTICAL = ("semi_major_error_rel", "semi_minor_error_rel", "centre_pressure_error_rel",
               "kinetic_energy_error_rel")
 OSCILLATING = ("semi_axis_error_rel", "period_error_rel", "kinetic_energy_drift_rel")

@@ -30,6 +30,10 @@ from pysph_edu.study import (
 )
 from pysph_edu.study import format_laplacian_table as laplacian_table
 
+VALIDATIONS = [("validate", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 EXACT_STOP = math.log(8000) / (2 * math.pi**2)
 checks: list[tuple[str, bool, str]] = []
 

@@ -14,6 +14,10 @@ from pathlib import Path
 
 from pysph_edu.sweep import load_sweep, run_sweep
 
+VALIDATIONS = [("validate_sweep", ["--workers", "2"])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 TIMING = {"wall_time_s", "loop_time_s", "ns_per_pair_update", "folder",
           # how and from what a run was executed, not figures of it: a sweep's workers take
           # one OpenMP thread each, a serial sweep's run all of them

@@ -24,6 +24,10 @@ from typing import Any
 
 import numpy as np
 
+VALIDATIONS = [("validate_taylor_green", [])]
+"""The runs `make validate` makes of this script (scripts/validate.py): a folder and its
+arguments."""
+
 NX = (25, 50, 100)
 BAR = 0.02
 

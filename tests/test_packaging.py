@@ -65,3 +65,20 @@ def test_set_errors_name_the_override_not_the_case_file() -> None:
     done = cli("check", "heat_plate", "--set", "particles_per_side=0")
     assert done.returncode == 2
     assert "--set particles_per_side" in done.stderr and "heat_plate.toml" not in done.stderr
+
+
+def test_make_validate_runs_every_validation_script() -> None:
+    # scripts/validate.py finds the runs in each script (VALIDATIONS): a check script without
+    # them would fall out of `make validate` unseen
+    import importlib.util
+
+    scripts = Path(__file__).resolve().parent.parent / "scripts"
+    spec = importlib.util.spec_from_file_location("validate_all", scripts / "validate.py")
+    assert spec is not None and spec.loader is not None
+    validate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(validate)
+    for path in scripts.glob("validate_*.py"):
+        runs = validate.declared(path)
+        assert runs and all(name and isinstance(args, list) for name, args in runs), path.name
+    assert [name for name, _ in validate.declared(scripts / "dam_break_study.py")] == [
+        "dam_break_study", "dam_break_study_froude"]
