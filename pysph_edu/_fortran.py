@@ -204,7 +204,8 @@ STAGE_OF_MODULE = {
     "sph_forces": "surface_forces",
     "sph_external": "external_forces",
     "sph_heat": "energy_equation",
-    "sph_budget": "energy_equation",
+    "sph_budget": "accuracy",  # the fluid's energy budget checks the run; it is not step 9's
+    #                            energy equation, which the isothermal fluids do not solve
     "sph_momentum": "momentum_equation",
     "sph_shifting": "particle_shifting",
     "sph_corrections": "cspm",

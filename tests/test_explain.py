@@ -135,3 +135,16 @@ def test_a_routine_no_case_calls_is_shown_with_a_run_that_calls_it() -> None:
     name, options = explain.case_for_setting(by_name["shepard_density"],
                                              "cspm=true density=summation")
     assert name != "CASE" and options == "--set cspm=true --set density=summation"
+
+
+def test_every_routine_a_case_calls_is_in_a_box_its_flowchart_lights() -> None:
+    # explain --case and the flowchart read the same record: a routine of a stage whose
+    # [routines] flag is off (step 9 of the isothermal fluids) would be listed in a grey box
+    from pysph_edu import load_case
+    from pysph_edu.case_files import bundled_cases
+
+    for name in bundled_cases():
+        case = load_case(name)
+        for row in explain.record(case):
+            stage = row["stage"]
+            assert getattr(case.routines, stage, True), (name, row["routine"], stage)

@@ -215,8 +215,10 @@ class TankRun:
         the loop's own, then each term's (its tally's ``ran``)."""
         num = self.case.numerics
         for name in (*self.integrator.ROUTINES[num.integrator], "explicit_euler",
-                     "plane_depth", "search_pairs", f"{num.search}_search", "fluid_rates"):
+                     "search_pairs", f"{num.search}_search", "fluid_rates"):
             note(name, "")
+        if self.case.routines.boundary_conditions:  # the walls' penetration (a drop has no
+            note("plane_depth", "")                  # walls: a plane out of reach stands in)
         if num.fixed_dt <= 0:
             note("cfl_time_step", "")
         if self.reflecting:
