@@ -43,6 +43,7 @@ from pysph_edu.errors import CaseError
 from pysph_edu.kernels import support_factor
 from pysph_edu.plotting import save_figure, subplots
 from pysph_edu.problems import Report, RunBase
+from pysph_edu.problems.base import verdict
 from pysph_edu.progress import StageClock
 from pysph_edu.search import neighbour_lists, pair_list
 
@@ -297,6 +298,16 @@ class HeatedRod:
         ax.set_ylabel("T_SPH − T_series (°C)")
         ax.legend()
         return save_figure(fig, path)
+
+    def verdict(self, case: Case, summary: dict[str, Any]) -> dict[str, Any]:
+        """Within when the largest error is at most 0.5 % of the ends' temperature difference:
+        the series is exact, so the tolerance is a verification's bar (the channel flows'),
+        not a number fitted to a run."""
+        p = case.physics
+        bar = 0.005 * max(abs(p.t_left - p.t_right), abs(p.t_left - p.initial_temperature))
+        return verdict("max_abs_error", summary.get("max_abs_error"), bar,
+                       "0.5 % of the ends' temperature difference, the bar of an exact series",
+                       "degC")
 
     def report(self, summary: dict[str, Any]) -> Report:
         s = summary

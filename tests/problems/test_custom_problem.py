@@ -28,6 +28,8 @@ def test_the_rod_runs_from_another_folder_and_meets_its_series(tmp_path: Path) -
     assert summary["problem"] == "rod.py:HeatedRod"
     assert summary["reference"] == "Fourier series of the heated rod"
     assert 1e-4 < summary["max_abs_error"] < 0.2  # 40 particles: about 0.07 degC of 100
+    # its own verdict against the series (0.5 % of the 100 degC between the ends)
+    assert summary["verdict"] == "within" and summary["verdict_tolerance"] == 0.5
     assert (out / "rod.png").stat().st_size > 10_000
     assert [r["routine"] for r in summary["routines_called"]][:2] == ["build_rod",
                                                                       "mirror_temperature"]
