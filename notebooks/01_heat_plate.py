@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Section 5.1: heat diffusion in a flat plate
 #
@@ -6,7 +16,7 @@
 # explicit Euler step until the temperatures stop changing. The reference is the plate's
 # series solution (Pletcher, Tannehill & Anderson 1997).
 #
-# Run top to bottom; `make test` runs this notebook small (`PYSPH_EDU_QUICK=1`).
+# Run top to bottom; `make test-full` runs this notebook small (`PYSPH_EDU_QUICK=1`).
 
 # %%
 # %matplotlib inline
@@ -17,7 +27,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: a smaller plate
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: a smaller plate
 
 # %% [markdown]
 # ## The equation and the routine that computes it

@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Section 5.2: still water in a tank
 #
@@ -15,7 +25,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: a coarser, shorter run
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: a coarser, shorter run
 
 # %% [markdown]
 # ## Eq. (8), the equation of state, as the Fortran computes it

@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Section 5.3: the dam break
 #
@@ -14,7 +24,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: a/16 to t = 0.4 s
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: a/16 to t = 0.4 s
 
 # %% [markdown]
 # ## Eq. (6), the pressure gradient, one pair at a time

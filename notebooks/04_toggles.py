@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Switching routines on and off
 #
@@ -19,7 +29,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: smaller runs
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: smaller runs
 out = Path(os.environ.get("PYSPH_EDU_OUT") or tempfile.mkdtemp(prefix="pysph_edu_toggles_"))
 
 # %% [markdown]

@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Poiseuille flow: Eq. (14) against its series
 #
@@ -14,7 +24,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: 10 particles across
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: 10 particles across
 
 # %% [markdown]
 # ## Eq. (14), one pair, and the walls' no-slip velocity

@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # Couette flow: a moving wall drags the water
 #
@@ -14,7 +24,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: 10 particles across
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: 10 particles across
 
 # %% [markdown]
 # ## The pairs across the periodic seam: the nearest image

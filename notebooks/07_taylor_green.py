@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # The Taylor-Green vortex, and why particle shifting exists
 #
@@ -16,7 +26,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: nx = 16 to t = 0.5 s
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: nx = 16 to t = 0.5 s
 
 # %% [markdown]
 # ## The shifting, as the Fortran computes it

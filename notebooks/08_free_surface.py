@@ -1,3 +1,13 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
 # %% [markdown]
 # # A free surface with an exact solution: the elliptical drop
 #
@@ -17,7 +27,7 @@ from IPython.display import Markdown, display
 import pysph_edu
 from pysph_edu import explain
 
-QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test: R/dx = 8 and 12, to 0.004 s
+QUICK = os.environ.get("PYSPH_EDU_QUICK") == "1"  # make test-full: R/dx = 8 and 12, to 0.004 s
 
 # %% [markdown]
 # ## The force at the surface: Eq. (6), as the Fortran computes it, pair by pair

@@ -57,3 +57,29 @@ def test_the_notebook_runs_without_an_error_or_a_warning(path: Path, tmp_path: P
     markdown = [o for c in code for o in c.get("outputs", [])
                 if "text/markdown" in o.get("data", {})]
     assert any("```fortran" in o["data"]["text/markdown"] for o in markdown)
+
+
+def test_each_notebook_names_its_kernel_so_jupytext_can_execute_it() -> None:
+    # without a kernelspec, `jupytext --to ipynb --execute` stops: "No kernel found that
+    # matches the current python executable"
+    for path in NOTEBOOKS:
+        head = path.read_text(encoding="utf-8").split("# ---\n")
+        assert head[0] == "" and "#     name: python3\n" in head[1], path.name
+        assert "#     formats: py:percent\n" in head[1], path.name
+
+
+@pytest.mark.full
+def test_jupytext_executes_a_notebook_as_readme_says(tmp_path: Path) -> None:
+    import shutil
+    import subprocess
+    import sys
+
+    _needed("jupytext")
+    _needed("nbconvert")
+    shutil.copy(ROOT / "notebooks" / "05_poiseuille.py", tmp_path)
+    done = subprocess.run([str(Path(sys.executable).parent / "jupytext"), "--to", "ipynb",
+                           "--execute", "05_poiseuille.py"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=600,
+                          env={**os.environ, "PYSPH_EDU_QUICK": "1", "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert (tmp_path / "05_poiseuille.ipynb").stat().st_size > 10_000  # with its outputs
