@@ -146,32 +146,34 @@ def fig3_search(out: Path) -> Path:
 
 
 def fig4_kernels(out: Path) -> Path:
-    """Fig. 4: all five kernels and their first derivatives (h = 1, 2D)."""
-    r = np.linspace(0, 3, 601)
+    """Fig. 4: all five kernels and their first derivatives against r / kh, each at the h
+    that makes its support kh = 1 (2D): their shapes side by side, not their supports (at
+    equal h the supports are h, 2h and 3h)."""
+    q = np.linspace(0, 1.05, 601)  # r / kh
     fig, (ax, bx) = subplots(1, 2, figsize=(11, 4.4))
-    columns, header = [r], ["r"]
+    columns, header = [q], ["r_over_kh"]
     styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))  # the curves overlap: dash them
     for name, style in zip(KERNEL_IDS, styles, strict=True):
-        w, dw = kernel(name, r, 1.0, 2)
-        ax.plot(r, w, linestyle=style, lw=1.6, label=KERNEL_TITLES[name])
-        bx.plot(r, dw, linestyle=style, lw=1.6, label=KERNEL_TITLES[name])
+        w, dw = kernel(name, q, 1.0 / support_factor(name), 2)  # kh = 1
+        ax.plot(q, w, linestyle=style, lw=1.6, label=KERNEL_TITLES[name])
+        bx.plot(q, dw, linestyle=style, lw=1.6, label=KERNEL_TITLES[name])
         columns += [w, dw]
         header += [f"W_{name}", f"dWdr_{name}"]
-    ax.set_title("(a) W(r, h = 1), 2D normalisation")
-    bx.set_title("(b) dW/dr")
-    ax.set_ylabel("W h² (2D)")
-    bx.set_ylabel("(dW/dr) h³")
+    ax.set_title("(a) W at kh = 1, 2D normalisation")
+    bx.set_title("(b) dW/dr at kh = 1")
+    ax.set_ylabel("W (kh)² (2D)")
+    bx.set_ylabel("(dW/dr) (kh)³")
     for panel in (ax, bx):
-        panel.set_xlabel("r / h")
+        panel.set_xlabel("r / kh (each kernel's support at 1)")
         panel.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, title="support: Lucy h; Wendland, cubic,\nnew quartic 2h; quintic 3h",
+    ax.legend(fontsize=8, title="k: Lucy 1; Wendland, cubic,\nnew quartic 2; quintic 3",
               title_fontsize=7)
     np.savetxt(out / "fig4_kernels.csv", np.column_stack(columns), delimiter=",",
                header=",".join(header), comments="")
     _caption("fig4_kernels.png", "Fig. 4: the five kernels of the paper and their derivatives "
-             "(the paper shows two); each integrates to 1 over its support, which is h for "
-             "Lucy's quartic, 2h for the cubic spline, the new quartic and Wendland's, 3h for "
-             "the quintic spline.")
+             "(the paper shows two), against r / kh, each at the smoothing length that puts "
+             "its support at 1 (kh is h for Lucy's quartic, 2h for the cubic spline, the new "
+             "quartic and Wendland's, 3h for the quintic spline); each integrates to 1.")
     return save_figure(fig, out / "fig4_kernels.png")
 
 

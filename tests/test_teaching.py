@@ -31,11 +31,13 @@ def section3(tmp_path_factory) -> Path:
 
 def test_fig4_plots_kernels_that_integrate_to_one(section3: Path) -> None:
     data = np.genfromtxt(section3 / "fig4_kernels.csv", delimiter=",", names=True)
-    r = data["r"]
+    r = data["r_over_kh"]  # each kernel at kh = 1: its support ends at r = 1
     for name in KERNEL_IDS:
         w = data[f"W_{name}"]
         integral = np.trapezoid(w * 2 * math.pi * r, r)
         assert integral == pytest.approx(1.0, abs=2e-3), name
+        assert np.all(w[r >= 1.0] == 0) and w[0] > 0, name  # (the new quartic dips below 0
+        #                                                      just inside its support)
 
 
 def test_fig3_direct_and_grid_agree_and_the_grid_tests_fewer(section3: Path) -> None:
