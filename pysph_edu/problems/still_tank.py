@@ -59,6 +59,13 @@ class StillTank(TankProblem):
         half a particle, rho0 g (dx/2) in rho0 g H: the resolution to which a particle's
         pressure can be placed (the hydrostatic reference itself is exact)."""
         g = case.geometry
+        if case.numerics.pressure == "modified":
+            # Batchelor's modified pressure holds the hydrostatic state itself: no force
+            # acts, nothing moves, and the comparison is 0 whatever the walls (seen: 0 %
+            # with type I, type II and reflecting walls); a check that cannot fail is none
+            return verdict("pressure_rms_error", None, 0.5 * g.dx / g.column_height,
+                           "modified pressure: the hydrostatic state is imposed, so the "
+                           "comparison cannot fail; still_tank_eos is the check")
         return verdict("pressure_rms_error", summary.get("pressure_rms_error"),
                        0.5 * g.dx / g.column_height, "rho0 g dx/2 in rho0 g H, the pressure "
                        "across half a particle: the resolution of a particle's pressure", "%")

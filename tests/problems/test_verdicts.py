@@ -45,6 +45,16 @@ def test_the_walls_that_no_sum_sees_are_outside(boundary: str, expected: str,
     assert on_disk["verdict"] == expected and on_disk["verdict_basis"]
 
 
+@pytest.mark.parametrize("boundary", ["type2", "type1"])
+def test_the_modified_pressure_tank_has_no_verdict_it_cannot_fail(boundary: str,
+                                                                 tmp_path: Path) -> None:
+    # nothing moves under Batchelor's modified pressure, with any walls: 0 % by construction
+    case = pysph_edu.load_case("still_tank", {"dx": 0.05, "t_end": 0.2, "boundary": boundary})
+    s = pysph_edu.run(case, out_dir=tmp_path).summary
+    assert s["pressure_rms_error"] < 1e-9
+    assert s["verdict"] == "no reference" and "cannot fail" in s["verdict_basis"]
+
+
 def test_every_run_prints_its_verdict_and_still_exits_0(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-m", "pysph_edu", "run", "taylor_green", "--set",
                           "nx=16", "--set", "t_end=0.2", "--no-figures", "--out",
