@@ -38,9 +38,9 @@ from .study import (
 
 CAPTIONS: dict[str, str] = {}
 
-TABLE: list[tuple[str, str, str, float]] = []
+TABLE: list[tuple[str, str, str, str, float]] = []
 """The comparison with the references of the last ``make_all``: (run, reference, error
-figures, wall time in s), one row per run."""
+figures, verdict, wall time in s), one row per run."""
 
 
 def _caption(name: str, text: str) -> None:
@@ -311,13 +311,13 @@ def make_all(out: str | Path, quick: bool = False, beyond: bool = False) -> Path
             CAPTIONS[f"{folder}/{path.name}"] = caption
         if folder != name:
             table.append((folder, *reference_line(result.summary, result.case),
-                          result.summary["wall_time_s"]))
+                          result.summary.get("verdict", "-"), result.summary["wall_time_s"]))
             continue
         flow = plot_flowchart(case, out / f"flowchart_{name}.png")
         CAPTIONS[flow.name] = (f"{case.problem.paper_figure}: the routines {name} switches on "
                                "(green) in the flowchart of Fig. 8.")
         table.append((folder, *reference_line(result.summary, result.case),
-                      result.summary["wall_time_s"]))
+                      result.summary.get("verdict", "-"), result.summary["wall_time_s"]))
     sizes = (20, 30, 40) if quick else (50, 60, 70, 80, 90)
     plate = study_case("convergence")
     jobs = convergence_jobs(load_case(plate), sizes=sizes)
@@ -383,8 +383,10 @@ def write_index(out: Path, intro: str | None = None) -> tuple[Path, Path]:
     for name, caption in CAPTIONS.items():
         lines += [f"## {_heading(caption)}", "", f"![{name}]({name})", "", caption, ""]
     lines += ["## Comparison with the references", "",
-              "| run | reference | error figures | wall time (s) |", "|---|---|---|---|"]
-    lines += [f"| {f} | {ref} | {fig} | {wall:.1f} |" for f, ref, fig, wall in TABLE]
+              "| run | reference | error figures | verdict | wall time (s) |",
+              "|---|---|---|---|---|"]
+    lines += [f"| {f} | {ref} | {fig} | {said} | {wall:.1f} |"
+              for f, ref, fig, said, wall in TABLE]
     lines += ["", "## The runs' numbers and the tables", ""]
     lines += [f"- [{p}]({p.as_posix()})" for p in [*summaries, *tables]]
     for p in tables:
@@ -417,10 +419,11 @@ def write_index_html(path: Path, table: list, intro: str | None = None,
                   f"<figure><img src='{html.escape(name)}' alt='{html.escape(name)}'>"
                   f"<figcaption>{html.escape(caption)}</figcaption></figure>"]
     parts += ["<h2>Comparison with the references</h2>", "<table><tr><th>run</th>"
-              "<th>reference</th><th>error figures</th><th>wall time (s)</th></tr>"]
+              "<th>reference</th><th>error figures</th><th>verdict</th><th>wall time (s)</th>"
+              "</tr>"]
     parts += [f"<tr><td>{html.escape(str(f))}</td><td>{html.escape(str(ref))}</td>"
-              f"<td>{html.escape(str(fig))}</td><td>{wall:.1f}</td></tr>"
-              for f, ref, fig, wall in table]
+              f"<td>{html.escape(str(fig))}</td><td>{html.escape(str(said))}</td>"
+              f"<td>{wall:.1f}</td></tr>" for f, ref, fig, said, wall in table]
     parts.append("</table>")
     listed = [*(summaries or []), *(tables or [])]
     if listed:

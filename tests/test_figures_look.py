@@ -88,7 +88,7 @@ def test_index_headings_are_sentences_and_there_is_an_html_page(tmp_path: Path) 
     assert figures._heading("Fig. 2: one particle. More.") == "Fig. 2: one particle"
     figures.CAPTIONS.clear()
     figures.CAPTIONS["a.png"] = "Fig. 3: direct and grid search <find> the same pairs."
-    page = figures.write_index_html(tmp_path / "index.html", [("run", "ref", "1 %", 1.0)])
+    page = figures.write_index_html(tmp_path / "index.html", [("run", "ref", "1 %", "within", 1.0)])
     text = page.read_text()
     assert "<img src='a.png'" in text and "&lt;find&gt;" in text and "<table>" in text
     assert "{'" not in text  # no Python dict reprs
@@ -100,7 +100,7 @@ def test_the_index_opens_with_what_ran_and_links_every_summary_and_table(tmp_pat
     long = ("Fig. 9: " + "a caption whose first sentence is long, " * 4 + "and ends here. More.")
     figures.CAPTIONS.clear()
     figures.CAPTIONS["a.png"] = long
-    figures.TABLE[:] = [("heat_plate", "series solution", "max 7.6 degC", 1.0)]
+    figures.TABLE[:] = [("heat_plate", "series solution", "max 7.6 degC", "outside", 1.0)]
     (tmp_path / "heat_plate").mkdir()
     (tmp_path / "heat_plate" / "summary.json").write_text("{}")
     (tmp_path / "studies").mkdir()
@@ -119,6 +119,9 @@ def test_the_index_opens_with_what_ran_and_links_every_summary_and_table(tmp_pat
         assert f"]({link})" in text and f"href='{link}'" in html_text
     assert "| type2 | 50 | 0.0036 |" in text and "<td>0.0036</td>" in html_text
     assert "| 99 |" not in text  # a figure's long data file is linked, not shown
+    # the comparison table says each run's verdict
+    assert "| heat_plate | series solution | max 7.6 degC | outside | 1.0 |" in text
+    assert "<th>verdict</th>" in html_text and "<td>outside</td>" in html_text
 
 
 def _unlabelled(fig) -> list[str]:
