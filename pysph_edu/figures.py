@@ -336,9 +336,10 @@ def make_all(out: str | Path, quick: bool = False, beyond: bool = False) -> Path
         "the smooth one (pysph-edu study laplacian).")
     TABLE[:] = table
     index, _ = write_index(out)
-    print(f"\n{'run':<18} {'reference':<16} {'error figures':<62} {'wall (s)':>8}")
-    for folder, reference, figures, wall in table:
-        print(f"{folder:<18} {reference:<16} {figures:<62} {wall:>8.1f}")
+    print(f"\n{'run':<18} {'reference':<16} {'error figures':<62} {'verdict':<12} "
+          f"{'wall (s)':>8}")
+    for folder, reference, figures, said, wall in table:
+        print(f"{folder:<18} {reference:<16} {figures:<62} {said:<12} {wall:>8.1f}")
     return index
 
 
