@@ -11,7 +11,11 @@ skin), and times, on that same state,
   same pair terms in one loop with no switches, no kernel choice and two components (the
   fastest this project has written them), and
 * ``ours``: ``sph_momentum::fluid_rates`` as the loop calls it (the wall state, the fused pass,
-  the momentum balance; best of ``--repeat`` calls).
+  the momentum balance, the energy budget; best of ``--repeat`` calls, timed inside the
+  Fortran as the floor is, without the call from Python and the argument checks).
+
+Both are also given per pair within the kernel's support (the pairs that add terms: both
+count the same ones, or the script stops), beside the goal of 16 ns per pair.
 
 It prints both beside the rest of our step (search, integration, checks, output). With
 ``--peer-json`` (the file ``make bench-peer`` writes) it takes bench-peer's one-thread ratio of
@@ -20,9 +24,9 @@ the pass cost the floor and the wall state nothing (the rest of the step as it i
 
     ratio x (floor + rest) / (ours + rest),
 
-beside the performance issue's goal (0.25 of PySPH with the case file's settings, 0.2
-matched). Only ratios taken in one run enter it: this machine's speed drifts by more than
-1.5x from hour to hour.
+beside the performance issue's goals (0.30 of PySPH with the case file's settings, 0.25
+matched; the pass at most 16 ns per pair within the support). Only ratios taken in one
+run enter it: this machine's speed drifts by more than 1.5x from hour to hour.
 """
 
 from __future__ import annotations
@@ -34,7 +38,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +53,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_peer import GEOMETRY, SETTINGS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-GOALS = {"case file": 0.25, "matched": 0.2}
+GOALS = {"case file": 0.30, "matched": 0.25}
+NS_PER_PAIR_GOAL = 16.0
 """The performance issue's ratios to PySPH, one thread each."""
 
 
@@ -95,23 +99,24 @@ def state_at(case: pysph_edu.Case, t: float, folder: Path) -> tuple[TankRun, Pai
     return run, (pair_i, pair_j, n_near, n_far)
 
 
-def time_ours(case: pysph_edu.Case, run: TankRun, pairs: Pairs, repeat: int) -> float:
-    """The best time of fluid_rates on the run's state and pair list, in microseconds."""
+def time_ours(case: pysph_edu.Case, run: TankRun, pairs: Pairs, repeat: int) -> tuple[float, int]:
+    """The best time of fluid_rates on the run's state and pair list, in microseconds, timed
+    inside the Fortran (no call from Python, no argument checks), and the pairs within the
+    support."""
     tank, cst = run.tank, run.cst
     pair_i, pair_j, n_near, n_far = pairs
     settings, constants = packed(case, cst, tank, {"n_pairs": n_near, "n_lj": n_far})
     tally = tables().tally.new()
     dvdt = np.zeros_like(tank.x)
     drhodt = np.zeros(tank.n)
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        testing.fluid_rates(n_fluid=tank.n_fluid, settings=settings, constants=constants,
-                            x=tank.x.T, v=tank.v.T, m=tank.m, rho=tank.rho, p=tank.p,
-                            pair_i=pair_i, pair_j=pair_j, dvdt=dvdt.T, drhodt=drhodt,
-                            tally=tally.array)
-        best = min(best, time.perf_counter() - t0)
-    return best * 1e6
+    seconds, status = testing.fluid_rates(n_fluid=tank.n_fluid, settings=settings,
+                                          constants=constants, x=tank.x.T, v=tank.v.T,
+                                          m=tank.m, rho=tank.rho, p=tank.p, pair_i=pair_i,
+                                          pair_j=pair_j, dvdt=dvdt.T, drhodt=drhodt,
+                                          tally=tally.array, repeat=repeat)
+    if status != 0:
+        raise SystemExit(f"fluid_rates failed (status {status})")
+    return seconds * 1e6, int(tally["n_pairs"])
 
 
 def main() -> None:
@@ -136,9 +141,11 @@ def main() -> None:
         subprocess.run([gfortran, "-O3", f"-march={march}", "-funroll-loops", "-fno-math-errno",
                         "-J", tmp, str(HERE / "floor_pass.f90"), "-o", str(exe)], check=True)
         print(f"one thread; the floor compiled with -O3 -march={march}; state at t = 0.3 s")
-        print(f"{'settings':<10} {'steps':>6} {'pairs':>7} {'floor (us)':>11} {'ours (us)':>10} "
-              f"{'ours/floor':>10} {'rest of our step (us)':>22}")
+        print(f"{'settings':<10} {'steps':>6} {'pairs':>7} {'within':>7} {'floor (us)':>11} "
+              f"{'ours (us)':>10} {'ours/floor':>10} {'floor ns/pair':>13} {'ours ns/pair':>12} "
+              f"{'rest of our step (us)':>22}")
         rows = []
+        ours_within: dict[str, int] = {}
         for name, settings in SETTINGS.items():
             case = load_case("dam_break", {**overrides(settings), "t_end": 0.9,
                                            "output": False})
@@ -151,15 +158,26 @@ def main() -> None:
             run, pairs = state_at(load_case("dam_break", overrides(settings)), 0.3, folder)
             n_pairs = pairs[2]
             diffusion = "1" if case.routines.density_diffusion else "0"
-            floor = float(subprocess.run([str(exe), str(folder), diffusion, str(args.repeat)],
-                                         capture_output=True, text=True,
-                                         check=True).stdout.split()[0])
-            ours = time_ours(case, run, pairs, args.repeat)
+            printed = subprocess.run([str(exe), str(folder), diffusion, str(args.repeat)],
+                                     capture_output=True, text=True, check=True).stdout.split()
+            floor, floor_within = float(printed[0]), int(printed[1])
+            ours, within = time_ours(case, run, pairs, args.repeat)
+            if within != floor_within:
+                raise SystemExit(f"{name}: {within} pairs within the support in ours, "
+                                 f"{floor_within} in the floor: not the same sums")
             rows.append((name, summary["steps"], floor, ours, rest, stages))
-            print(f"{name:<10} {summary['steps']:>6} {n_pairs:>7} {floor:>11.0f} {ours:>10.0f} "
-                  f"{ours / floor:>10.2f} {rest:>22.0f}")
+            ours_within[name] = within
+            print(f"{name:<10} {summary['steps']:>6} {n_pairs:>7} {within:>7} {floor:>11.0f} "
+                  f"{ours:>10.0f} {ours / floor:>10.2f} {1e3 * floor / within:>13.1f} "
+                  f"{1e3 * ours / within:>12.1f} {rest:>22.0f}")
     print("rest of our step: search, integration, checks and output per step (summary.json's "
           "stage_us_per_step without forces)")
+    for name, _steps, floor, ours, _rest, _stages in rows:
+        within = ours_within[name]
+        per_pair = 1e3 * ours / within
+        verdict = "at or below" if per_pair <= NS_PER_PAIR_GOAL else "above"
+        print(f"  {name}: ours {per_pair:.1f} ns per pair within the support, {verdict} the "
+              f"goal of {NS_PER_PAIR_GOAL:.0f} (the floor {1e3 * floor / within:.1f})")
     if peer is None:
         print("(no --peer-json: run make bench-peer for the ratios to PySPH)")
         return

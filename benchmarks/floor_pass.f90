@@ -8,11 +8,12 @@
 !   floor_pass STATE_DIR DIFFUSION(0|1) REPEAT
 !
 ! reads the state that benchmarks/bench_floor.py writes (little-endian binaries) and
-! prints the best time of REPEAT passes in microseconds, with a checksum.
+! prints the best time of REPEAT passes in microseconds, the pairs within the support and a
+! checksum.
 program floor_pass
   implicit none
   integer, parameter :: dp = kind(1.0d0)
-  integer :: sizes(3), n, n_fluid, n_pairs, k, a, b, rep, repeat
+  integer :: sizes(3), n, n_fluid, n_pairs, k, a, b, rep, repeat, n_within
   real(dp) :: par(8), h, c0, rho0, b_tait, gamma, av_alpha, delta, g_y
   real(dp), allocatable :: x(:, :), v(:, :), m(:), rho(:), p(:), q(:, :), c2(:)
   real(dp), allocatable :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :)
@@ -71,6 +72,7 @@ program floor_pass
     acc_d = 0.0_dp
     acc_p = 0.0_dp
     acc_av = 0.0_dp
+    n_within = 0
     do k = 1, n_pairs
       a = pair_i(k)
       b = pair_j(k)
@@ -78,6 +80,7 @@ program floor_pass
       dy_ = q(2, a) - q(2, b)
       r2 = dx_ * dx_ + dy_ * dy_
       if (r2 >= r2_support) cycle
+      n_within = n_within + 1
       rr = sqrt(r2) * inv_h
       s = 1.0_dp - 0.5_dp * rr
       fk = -5.0_dp * alpha * inv_h * inv_h * s * s * s
@@ -113,7 +116,8 @@ program floor_pass
     call system_clock(t1)
     best = min(best, real(t1 - t0, dp) / real(rate, dp))
   end do
-  print '(f12.2, 1x, es24.16)', best * 1.0e6_dp, sum(acc_c(:n_fluid)) + sum(acc_p(:, :n_fluid))
+  print '(f12.2, 1x, i10, 1x, es24.16)', best * 1.0e6_dp, n_within, &
+    sum(acc_c(:n_fluid)) + sum(acc_p(:, :n_fluid))
 
 contains
 

@@ -3,6 +3,7 @@
 !> on a given pair list. The same rules as sph_facade (which see); f2py wraps this file
 !> into the same extension, as `sph_testing`.
 module sph_testing
+  use, intrinsic :: iso_fortran_env, only: int64
   use sph_kinds, only: dp
   use sph_status, only: status_ok, status_bad_argument, allocation_status
   use sph_checks, only: kernel_arguments, periods_in, pairs_in, ordered_pairs_in, &
@@ -241,10 +242,15 @@ contains
   !> the settings' n_pairs SPH pairs first in pair_i/pair_j, its n_lj fluid-contour pairs
   !> last (the arrays may be longer: a caller's buffers). The tally's ran says which terms
   !> were evaluated, n_pairs how many SPH pairs are within the support, work the power of
-  !> each budget entry at this state (W, not J).
+  !> each budget entry at this state (W, not J). It evaluates them `repeat` times (at
+  !> least once) on the same state, and `seconds` is the shortest of those evaluations,
+  !> timed here, without the checks and the call from Python (benchmarks/bench_floor.py).
   subroutine fluid_rates(dim, n, n_fluid, n_set, settings, n_const, constants, x, v, m, rho, p, &
-                         max_pairs, pair_i, pair_j, dvdt, drhodt, n_tally, tally, status)
+                         max_pairs, pair_i, pair_j, dvdt, drhodt, n_tally, tally, repeat, &
+                         seconds, status)
     integer, intent(in) :: dim, n, n_fluid, n_set, n_const, max_pairs, n_tally
+    integer, intent(in) :: repeat                   !< evaluations to time (at least 1)
+    real(dp), intent(out) :: seconds                !< the shortest of them
     integer, intent(in) :: settings(n_set)
     real(dp), intent(in) :: constants(n_const), x(dim, n), v(dim, n)
     real(dp), intent(inout) :: m(n), rho(n), p(n), dvdt(dim, n), drhodt(n), tally(n_tally)
@@ -255,7 +261,9 @@ contains
     real(dp), allocatable :: w(:), f(:), v_visc(:, :)
     real(dp) :: power(n_budget)
     logical :: ran(n_terms)
-    integer :: np, nl
+    integer :: np, nl, k
+    integer(int64) :: t0, t1, rate
+    seconds = 0.0_dp
     status = layout_in(n_set, n_const, n_tally)
     if (status /= status_ok) return
     s = setup_from(n_fluid, settings, constants)
@@ -272,9 +280,16 @@ contains
     status = allocation_status(status)
     if (status /= status_ok) return
     y = tally_from(tally)
-    call core_fluid_rates(s, x, v, m, rho, p, pair_i(:np), pair_j(:np), &
-                          pair_i(max_pairs - nl + 1:), pair_j(max_pairs - nl + 1:), w, f, dvdt, &
-                          drhodt, v_visc, ran, y%n_pairs, status, power)
+    seconds = huge(1.0_dp)
+    do k = 1, max(repeat, 1)
+      call system_clock(t0, rate)
+      call core_fluid_rates(s, x, v, m, rho, p, pair_i(:np), pair_j(:np), &
+                            pair_i(max_pairs - nl + 1:), pair_j(max_pairs - nl + 1:), w, f, &
+                            dvdt, drhodt, v_visc, ran, y%n_pairs, status, power)
+      call system_clock(t1)
+      seconds = min(seconds, real(t1 - t0, dp) / real(rate, dp))
+      if (status /= status_ok) return
+    end do
     y%ran = ran
     y%work = power
     call tally_into(y, tally)
