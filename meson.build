@@ -153,4 +153,6 @@ foreach folder : ['pysph_edu/problems', 'pysph_edu/fluid', 'pysph_edu/data', 'ca
   install_subdir(folder, install_dir: py.get_install_dir() / 'pysph_edu',
                  exclude_directories: '__pycache__')
 endforeach
-py.install_sources(core_sources + facade, subdir: 'pysph_edu/fortran')
+# sph_pass_block.inc: the body of sph_momentum's pass_block_1d, _2d and _3d (an INCLUDE)
+py.install_sources(core_sources + facade + files('fortran/sph_pass_block.inc'),
+                   subdir: 'pysph_edu/fortran')

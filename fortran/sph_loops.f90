@@ -222,7 +222,7 @@ contains
       call system_clock(e1)
       top = size(store%pair_i)  ! allocated by the first search above
       call fluid_rates(s, x, v, m, rho, p, store%pair_i(:store%n_near), &
-                       store%pair_j(:store%n_near), &
+                       store%pair_j(:store%n_near), store%n_inner, &
                        store%pair_i(top - store%n_far + 1:top - store%n_far + n_lj), &
                        store%pair_j(top - store%n_far + 1:top - store%n_far + n_lj), &
                        store%w(:store%n_near), store%f(:store%n_near), dvdt, drhodt, v_visc, &

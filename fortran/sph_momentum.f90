@@ -55,9 +55,20 @@ module sph_momentum
 
   !> Pairs whose kernels the fused pass computes together, before it adds their terms
   integer, parameter :: block_size = 64
-  !> The rows of the fused pass's particle table after X (1:3) and v (4:6): m, rho,
-  !> P/rho^2, m/rho, c^2
-  integer, parameter :: i_m = 7, i_rho = 8, i_pr2 = 9, i_vol = 10, i_c2 = 11
+
+  !> What every block of the fused pass reads besides the particles: its constants and
+  !> which terms are on, set once per pass (fused_pass)
+  type :: pass_setup
+    integer :: kernel_id = 0, n_fluid = 0
+    real(dp) :: alpha = 0, inv_h = 0, r2_support = 0  !< the kernel's alpha_d, 1/h, (k h)^2
+    real(dp) :: coeff = 0                 !< 2 delta h c0 of the density diffusion
+    real(dp) :: c0 = 0, av_alpha = 0, av_beta = 0, h = 0  !< the artificial viscosity's
+    real(dp) :: nu = 0, eta2 = 0          !< the Morris term's nu and eta^2 (m^2)
+    real(dp) :: g(3) = 0, per(3) = 0, inv(3) = 0  !< gravity; L and 1/L (0: not periodic)
+    logical :: periodic = .false.
+    logical :: do_c = .false., do_d = .false., hydro = .false., do_p = .false.
+    logical :: cspm = .false., do_av = .false., do_mv = .false., do_wp = .false.
+  end type pass_setup
 
 contains
 
@@ -90,13 +101,16 @@ contains
   !> into the fluid's rho; Tait pressure (Eq. 8) into its p; the type II walls' P, rho, m
   !> and viscous velocity from the fluid (Adami et al. 2012) into the wall entries and
   !> `v_visc`; d rho/dt of Eq. (9) with its diffusion; dv/dt of Eq. (10).
-  !> `w` and `f` are work arrays of the size of the pair list.
-  subroutine fluid_rates(s, x, v, m, rho, p, pair_i, pair_j, lj_i, lj_j, w, f, dvdt, drhodt, &
-                         v_visc, ran, n_within, status, power)
+  !> `w` and `f` are work arrays of the size of the pair list. The SPH pairs come as
+  !> sph_search::search_pairs leaves them: those of two fluid particles first (1 .. n_inner),
+  !> then those of the fluid with type II walls.
+  subroutine fluid_rates(s, x, v, m, rho, p, pair_i, pair_j, n_inner, lj_i, lj_j, w, f, dvdt, &
+                         drhodt, v_visc, ran, n_within, status, power)
     type(fluid_setup), intent(in) :: s                !< the run's constants and switches
     real(dp), contiguous, intent(in) :: x(:, :), v(:, :)  !< positions, velocities (dim, n)
     real(dp), contiguous, intent(inout) :: m(:), rho(:), p(:) !< fluid rho, p and wall entries set
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)   !< the SPH pairs
+    integer, intent(in) :: n_inner                            !< of them, fluid with fluid
     integer, contiguous, intent(in) :: lj_i(:), lj_j(:)       !< the fluid-contour pairs
     real(dp), contiguous, intent(inout) :: w(:), f(:)         !< work: W_ab, F_ab per SPH pair
     real(dp), contiguous, intent(out) :: dvdt(:, :)           !< dv/dt (dim, n), fluid columns
@@ -122,20 +136,17 @@ contains
     n_within = 0
     dvdt = 0.0_dp
     drhodt = 0.0_dp
-    ! an accumulator for each term switched on (the others are empty: nothing reads them)
-    allocate (acc_c(merge(n, 0, on(t_continuity))), acc_d(merge(n, 0, on(t_diffusion))), &
-              acc_p(dim, merge(n, 0, on(t_pressure_gradient) .or. on(t_cspm_gradient))), &
-              acc_av(dim, merge(n, 0, on(t_artificial))), &
-              acc_mv(dim, merge(n, 0, on(t_morris))), &
+    ! an accumulator for each term (those of the terms off are not read, nor set to 0)
+    allocate (acc_c(n), acc_d(n), acc_p(dim, n), acc_av(dim, n), acc_mv(dim, n), &
               fresh(merge(n, 0, on(t_summation) .or. on(t_shepard))), &
               l_mat(dim, dim, merge(n, 0, on(t_cspm_matrices))), c2(n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
-    acc_c = 0.0_dp
-    acc_d = 0.0_dp
-    acc_p = 0.0_dp
-    acc_av = 0.0_dp
-    acc_mv = 0.0_dp
+    if (on(t_continuity)) acc_c = 0.0_dp
+    if (on(t_diffusion)) acc_d = 0.0_dp
+    if (on(t_pressure_gradient) .or. on(t_cspm_gradient)) acc_p = 0.0_dp
+    if (on(t_artificial)) acc_av = 0.0_dp
+    if (on(t_morris)) acc_mv = 0.0_dp
     ! 5 kernel definition, stored: for every loop of the per-equation form, and before
     !   the fused pass where summation density or CSPM needs the values first
     if (on(t_stored_kernels)) call pair_kernels(s%kernel_id, x, s%h, pair_i, pair_j, w, f, s%period)
@@ -158,7 +169,8 @@ contains
     ! 2 boundary conditions: the type II walls' state from the fluid (after 4)
     if (on(t_wall_state)) then
       if (s%fused) then
-        call fused_wall_state(s, x, v, rho, p, m, pair_i, pair_j, v_visc, status)
+        call fused_wall_state(s, x, v, rho, p, m, pair_i(n_inner + 1:), pair_j(n_inner + 1:), &
+                              v_visc, status)
       else
         call adami_wall_state(nf, s%rho0, s%b, s%gamma, s%g(:dim), s%switch(sw_no_slip), &
                               s%volume, x, v, rho, p, m, pair_i, pair_j, w, v_visc, status, &
@@ -185,8 +197,8 @@ contains
     ! 6 and 7: the pair sums, each term into its own accumulator
     walls_power = 0.0_dp
     if (s%fused) then
-      call fused_pass(s, on, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, acc_c, acc_d, &
-                      acc_p, acc_av, acc_mv, n_within, walls_power, status)
+      call fused_pass(s, on, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, n_inner, l_mat, acc_c, &
+                      acc_d, acc_p, acc_av, acc_mv, n_within, walls_power, status)
       if (status /= status_ok) return
     else
       ! a pair of a list kept with a skin beyond the support has W = F = 0 and adds zeros
@@ -222,7 +234,10 @@ contains
     ! 9 the energy budget: what the dissipative terms and the walls do to the fluid's energy
     if (present(power)) then
       power = 0.0_dp
-      call dissipation_power(nf, m, v, rho, p, acc_av, acc_mv, acc_d, power(b_artificial), &
+      ! an empty accumulator says that its term is off
+      call dissipation_power(nf, m, v, rho, p, acc_av(:, :merge(n, 0, on(t_artificial))), &
+                             acc_mv(:, :merge(n, 0, on(t_morris))), &
+                             acc_d(:merge(n, 0, on(t_diffusion))), power(b_artificial), &
                              power(b_morris), power(b_diffusion))
       if (.not. on(t_momentum)) then  ! the accelerations are not applied
         power(b_artificial) = 0.0_dp
@@ -258,7 +273,8 @@ contains
     if (status /= status_ok) return
     top = size(store%pair_i)
     call fluid_rates(s, x, v, m, rho, p, store%pair_i(:store%n_near), &
-                     store%pair_j(:store%n_near), store%pair_i(top - store%n_far + 1:), &
+                     store%pair_j(:store%n_near), store%n_inner, &
+                     store%pair_i(top - store%n_far + 1:), &
                      store%pair_j(top - store%n_far + 1:), store%w(:store%n_near), &
                      store%f(:store%n_near), dvdt, drhodt, v_visc, ran, n_pairs, status)
     n_lj = store%n_far
@@ -325,14 +341,16 @@ contains
   end function fluid_power
 
   !> Step 2 in the fused form: the same sums as sph_boundaries::adami_wall_state, over
-  !> the fluid-wall pairs, with each pair's kernel computed where it is used. On several
-  !> threads each takes a contiguous run of the pairs into its own sums, added in the
-  !> order of the threads (as in fused_pass).
+  !> the fluid-wall pairs only (the list's second segment, sph_search::search_pairs),
+  !> block by block: each block's distances, then its kernels at once
+  !> (sph_kernels::block_kernels), then each pair within the support added to its wall
+  !> particle. On several threads each takes a contiguous run of the pairs into its own
+  !> sums, added in the order of the threads (as in fused_pass).
   subroutine fused_wall_state(s, x, v, rho, p, m, pair_i, pair_j, v_visc, status)
     type(fluid_setup), intent(in) :: s
     real(dp), contiguous, intent(in) :: x(:, :), v(:, :)
     real(dp), contiguous, intent(inout) :: rho(:), p(:), m(:)
-    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
+    integer, contiguous, intent(in) :: pair_i(:), pair_j(:)   !< fluid-wall pairs only
     real(dp), contiguous, intent(out) :: v_visc(:, :)
     integer, intent(out) :: status
     real(dp), allocatable :: sum_w(:), sum_p(:), w_t(:, :), p_t(:, :), v_t(:, :, :)
@@ -352,12 +370,13 @@ contains
     alpha = kernel_alpha(s%kernel_id, dim, s%h)
     inv_h = 1.0_dp / s%h
     r2_support = (support_factor(s%kernel_id) * s%h)**2
-    sum_w = 0.0_dp
-    sum_p = 0.0_dp
+    sum_w(n_fluid + 1:n) = 0.0_dp
+    sum_p(n_fluid + 1:n) = 0.0_dp
     v_visc(:, 1:n_fluid) = v(:, 1:n_fluid)
     v_visc(:, n_fluid + 1:n) = 0.0_dp
     if (nt == 1) then
-      call add_pairs(1, size(pair_i), sum_w, sum_p, v_visc)
+      call add_pairs(1, size(pair_i), sum_w(n_fluid + 1:), sum_p(n_fluid + 1:), &
+                     v_visc(:, n_fluid + 1:))
     else
       !$omp parallel default(shared) private(t, first, last, wl) num_threads(nt)
       t = 0
@@ -365,12 +384,13 @@ contains
       first = 1 + int(int(size(pair_i), int64) * t / nt)
       last = int(int(size(pair_i), int64) * (t + 1) / nt)
       if (t == 0) then
-        call add_pairs(first, last, sum_w, sum_p, v_visc)
+        call add_pairs(first, last, sum_w(n_fluid + 1:), sum_p(n_fluid + 1:), &
+                       v_visc(:, n_fluid + 1:))
       else
         w_t(:, t) = 0.0_dp
         p_t(:, t) = 0.0_dp
         v_t(:, :, t) = 0.0_dp
-        call add_pairs(first, last, w_t(:, t), p_t(:, t), v_t(:, :, t), n_fluid)
+        call add_pairs(first, last, w_t(:, t), p_t(:, t), v_t(:, :, t))
       end if
       !$omp barrier
       !$omp do schedule(static)
@@ -389,58 +409,64 @@ contains
 
   contains
 
-    !> The pairs first .. last into the sums given, whose columns begin at particle
-    !> `offset` + 1 (0: every particle's; n_fluid: the walls' only).
-    subroutine add_pairs(first, last, s_w, s_p, s_v, offset)
+    !> The pairs first .. last into the walls' sums given (column 1 is particle n_fluid + 1).
+    subroutine add_pairs(first, last, s_w, s_p, s_v)
       integer, intent(in) :: first, last
-      real(dp), intent(inout) :: s_w(:), s_p(:), s_v(:, :)
-      integer, intent(in), optional :: offset
-      real(dp) :: r2, wk, fk, g_dot_x, xwf(size(x, 1))
-      integer :: k, d, fl, wl, o
-      o = 0
-      if (present(offset)) o = offset
-      do k = first, last
-        fl = pair_i(k)  ! pair_i < pair_j: the fluid particle of a fluid-wall pair
-        wl = pair_j(k)
-        if (fl > n_fluid .or. wl <= n_fluid) cycle
-        xwf = periodic_image(x(:, wl) - x(:, fl), per, inv)
-        r2 = 0.0_dp
-        do d = 1, dim
-          r2 = r2 + xwf(d)**2
+      real(dp), contiguous, intent(inout) :: s_w(:), s_p(:), s_v(:, :)
+      real(dp), dimension(block_size) :: r2b, wb, fb, gxb
+      real(dp) :: xwf(size(x, 1)), r2, g_dot_x
+      integer :: k0, k, kb, nb, d, fl, wl
+      do k0 = first, last, block_size
+        nb = min(block_size, last - k0 + 1)
+        do kb = 1, nb                  ! the distances, and g . X_wf
+          k = k0 + kb - 1
+          fl = pair_i(k)               ! pair_i < pair_j: the fluid particle of the pair
+          wl = pair_j(k)
+          xwf = periodic_image(x(:, wl) - x(:, fl), per, inv)
+          r2 = 0.0_dp
+          g_dot_x = 0.0_dp
+          do d = 1, dim
+            r2 = r2 + xwf(d)**2
+            g_dot_x = g_dot_x + s%g(d) * xwf(d)
+          end do
+          r2b(kb) = r2
+          gxb(kb) = g_dot_x
         end do
-        if (.not. r2 < r2_support) cycle  ! beyond the support (a list kept with a skin): W = 0
-        call kernel_and_factor(s%kernel_id, alpha, inv_h, sqrt(r2), wk, fk)
-        g_dot_x = 0.0_dp  ! g . X_wf
-        do d = 1, dim
-          g_dot_x = g_dot_x + s%g(d) * xwf(d)
-          s_v(d, wl - o) = s_v(d, wl - o) - v(d, fl) * wk
+        call block_kernels(s%kernel_id, alpha, inv_h, r2b(:nb), wb(:nb), fb(:nb))
+        do kb = 1, nb                  ! each pair within the support into its wall's sums
+          if (.not. r2b(kb) < r2_support) cycle  ! beyond it (a list kept with a skin): W = 0
+          k = k0 + kb - 1
+          fl = pair_i(k)
+          wl = pair_j(k) - n_fluid
+          do d = 1, dim
+            s_v(d, wl) = s_v(d, wl) - v(d, fl) * wb(kb)
+          end do
+          s_w(wl) = s_w(wl) + wb(kb)
+          s_p(wl) = s_p(wl) + wall_pressure_pair(p(fl), rho(fl), gxb(kb)) * wb(kb)
         end do
-        s_w(wl - o) = s_w(wl - o) + wk
-        s_p(wl - o) = s_p(wl - o) + wall_pressure_pair(p(fl), rho(fl), g_dot_x) * wk
       end do
     end subroutine add_pairs
   end subroutine fused_wall_state
 
-  !> Steps 6 and 7 in the fused form: one pass over the pairs, block by block. For each
-  !> block of pairs, (1) their squared distances, v_ab . X_ab and g . X_ab, and the
-  !> densities and c^2 of both particles; (2) their kernels (sph_kernels::block_kernels)
-  !> and the factors with a division (density_diffusion_pair, artificial_viscosity_pair),
-  !> in loops where no pair waits on another, so that the square roots and divisions of
-  !> many pairs are under way at once (two to an SSE2 instruction); (3) pair by pair,
-  !> the other factors (continuity_pair, pressure_pair, morris_pair) and each term added
-  !> to its accumulator for both particles, in the same operations as the term's own loop
-  !> (sph_density, sph_forces). Per-particle factors (P/rho^2, volumes m/rho, c^2) are
-  !> computed once, before the pass, into one table with a column per particle.
-  subroutine fused_pass(s, on, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, l_mat, acc_c, acc_d, &
-                        acc_p, acc_av, acc_mv, n_within, walls_power, status)
+  !> Steps 6 and 7 in the fused form: one pass over the pairs, block by block, first the
+  !> fluid's pairs (pairs 1 .. n_inner), then its pairs with type II walls (the rest;
+  !> sph_search::search_pairs keeps the list so), each kind in a loop that holds only
+  !> its own terms: the density diffusion and the artificial viscosity act between fluid
+  !> particles only, the walls' power of the energy budget only between the fluid and a
+  !> wall. Per-particle factors (P/rho^2, volumes m/rho, c^2) are computed once, before
+  !> the pass, into one table with a column per particle (`q`, see pass_block); the
+  !> constants once into a `pass_setup`.
+  subroutine fused_pass(s, on, x, v, v_visc, m, rho, p, c2, pair_i, pair_j, n_inner, l_mat, &
+                        acc_c, acc_d, acc_p, acc_av, acc_mv, n_within, walls_power, status)
     type(fluid_setup), intent(in) :: s
     logical, intent(in) :: on(n_terms)                !< the terms on (sph_terms::terms_on)
     real(dp), contiguous, intent(in) :: x(:, :), v(:, :), v_visc(:, :)
     real(dp), contiguous, intent(in) :: m(:), rho(:), p(:), l_mat(:, :, :)
     real(dp), contiguous, intent(in) :: c2(:)         !< c^2 of the fluid (0 for walls)
     integer, contiguous, intent(in) :: pair_i(:), pair_j(:)
-    real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:)
-    real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)
+    integer, intent(in) :: n_inner                    !< pairs 1 .. n_inner: fluid with fluid
+    real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:)     !< (n each)
+    real(dp), contiguous, intent(inout) :: acc_p(:, :), acc_av(:, :), acc_mv(:, :)  !< (dim, n)
     integer, intent(out) :: n_within                  !< pairs within the kernel's support
     !> with the wall power on (sph_terms' wall_power row): the walls' power of
     !> sph_budget::wall_power, summed pair by pair in the list's order
@@ -451,226 +477,174 @@ contains
     real(dp), allocatable :: p_t(:, :, :), av_t(:, :, :), mv_t(:, :, :), g_t(:, :, :)
     real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
     real(dp), allocatable :: wp(:)                     ! the walls' power of each pair
-    real(dp) :: alpha, inv_h, coeff, r2_support, g3(3), per3(3), inv3(3), eta2
-    integer :: dim, n, first, nt, t, k, a, n_fluid
-    logical :: do_c, do_d, hydro, do_p, cspm, do_av, do_mv, do_wp, periodic
+    type(pass_setup) :: c
+    integer :: dim, n, np, nt, t, k, a, n_fluid, n_blocks(2)
     dim = size(x, 1)
     n = size(x, 2)
+    np = size(pair_i)
     n_fluid = s%n_fluid
-    do_c = on(t_continuity)
-    do_d = on(t_diffusion)
-    hydro = on(t_hydrostatic)
-    do_p = on(t_pressure_gradient) .or. on(t_cspm_gradient)
-    cspm = on(t_cspm_gradient)
-    do_av = on(t_artificial)
-    do_mv = on(t_morris)
-    do_wp = on(t_wall_power)
+    c%n_fluid = n_fluid
+    c%kernel_id = s%kernel_id
+    c%do_c = on(t_continuity)
+    c%do_d = on(t_diffusion)
+    c%hydro = on(t_hydrostatic)
+    c%do_p = on(t_pressure_gradient) .or. on(t_cspm_gradient)
+    c%cspm = on(t_cspm_gradient)
+    c%do_av = on(t_artificial)
+    c%do_mv = on(t_morris)
+    c%do_wp = on(t_wall_power)
+    c%alpha = kernel_alpha(s%kernel_id, dim, s%h)
+    c%inv_h = 1.0_dp / s%h
+    c%r2_support = (support_factor(s%kernel_id) * s%h)**2
+    c%eta2 = s%eta2_in_h2 * s%h**2                     ! eta^2 of the Morris term, m^2
+    c%coeff = 2.0_dp * s%delta * s%h * s%c0
+    c%c0 = s%c0
+    c%av_alpha = s%av_alpha
+    c%av_beta = s%av_beta
+    c%h = s%h
+    c%nu = s%nu
+    c%g = s%g
+    call periodic_factors(3, c%per, c%inv, s%period(1:dim))  ! 0 beyond dim
+    c%periodic = any(c%per > 0.0_dp)
     walls_power = 0.0_dp
-    allocate (grad_p(dim, merge(n, 0, cspm)), wp(merge(size(pair_i), 0, do_wp)), stat=status)
-    status = allocation_status(status)
-    if (status /= status_ok) return
-    wp = 0.0_dp
-    alpha = kernel_alpha(s%kernel_id, dim, s%h)
-    inv_h = 1.0_dp / s%h
-    r2_support = (support_factor(s%kernel_id) * s%h)**2
-    eta2 = s%eta2_in_h2 * s%h**2                       ! eta^2 of the Morris term, m^2
     n_within = 0
-    coeff = 2.0_dp * s%delta * s%h * s%c0
-    ! what a pair reads of each particle, side by side: X and v in three components (0
-    ! beyond dim, so that every loop over the components has three, known at compile time),
-    ! m, rho, P/rho^2, m/rho, c^2
-    g3 = 0.0_dp
-    g3(1:dim) = s%g(1:dim)
-    ! 0 beyond dim: a third component of 0 stays 0
-    call periodic_factors(3, per3, inv3, s%period(1:dim))
-    periodic = any(per3 > 0.0_dp)
-    allocate (q(i_c2, n), stat=status)
+    ! the accumulators of the terms that are off are not read: full size all the same, so
+    ! that every array of pass_block has its explicit shape
+    allocate (grad_p(dim, n), wp(np), q(2 * dim + 5, n), stat=status)
     status = allocation_status(status)
     if (status /= status_ok) return
+    if (c%cspm) grad_p = 0.0_dp
+    if (c%do_wp) wp(n_inner + 1:) = 0.0_dp
     !$omp parallel do schedule(static) if (n > 1000)
-    do a = 1, n  ! one particle's column after another
-      q(1:3, a) = 0.0_dp
-      q(4:6, a) = 0.0_dp
+    do a = 1, n  ! one particle's column after another: X, v, m, rho, P/rho^2, m/rho, c^2
       q(1:dim, a) = x(:, a)
-      q(4:3 + dim, a) = v(:, a)
-      q(i_m, a) = m(a)
-      q(i_rho, a) = rho(a)
-      q(i_pr2, a) = p(a) / rho(a)**2
-      q(i_vol, a) = m(a) / rho(a)
-      q(i_c2, a) = c2(a)
+      q(dim + 1:2 * dim, a) = v(:, a)
+      q(2 * dim + 1, a) = m(a)
+      q(2 * dim + 2, a) = rho(a)
+      q(2 * dim + 3, a) = p(a) / rho(a)**2
+      q(2 * dim + 4, a) = m(a) / rho(a)
+      q(2 * dim + 5, a) = c2(a)
     end do
     !$omp end parallel do
-    grad_p = 0.0_dp
+    n_blocks(1) = (n_inner + block_size - 1) / block_size          ! of the fluid's pairs
+    n_blocks(2) = (np - n_inner + block_size - 1) / block_size     ! of its pairs with walls
     nt = 1
     !$ nt = omp_get_max_threads()
-    if (nt == 1 .or. size(pair_i) <= block_size) then
-      do first = 1, size(pair_i), block_size
-        call pass_block(first, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
-      end do
+    if (nt == 1 .or. np <= block_size) then
+      call both_kinds(acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
     else
-      ! Threads take contiguous runs of blocks, each adding into its own accumulators,
-      ! which are then added in the order of the threads: the same numbers for the same
-      ! number of threads, and within round-off of one thread's (no atomics, no race).
-      allocate (c_t(merge(n, 0, do_c), 0:nt - 1), d_t(merge(n, 0, do_d), 0:nt - 1), &
-                p_t(dim, merge(n, 0, do_p .and. .not. cspm), 0:nt - 1), &
-                av_t(dim, merge(n, 0, do_av), 0:nt - 1), mv_t(dim, merge(n, 0, do_mv), 0:nt - 1), &
-                g_t(dim, merge(n, 0, cspm), 0:nt - 1), stat=status)
+      ! Threads take contiguous runs of blocks of each kind, each adding into its own
+      ! accumulators, which are then added in the order of the threads: the same numbers
+      ! for the same number of threads, and within round-off of one thread's (no atomics,
+      ! no race).
+      allocate (c_t(n, 0:nt - 1), d_t(n, 0:nt - 1), p_t(dim, n, 0:nt - 1), &
+                av_t(dim, n, 0:nt - 1), mv_t(dim, n, 0:nt - 1), g_t(dim, n, 0:nt - 1), &
+                stat=status)
       status = allocation_status(status)
       if (status /= status_ok) return
-      !$omp parallel default(shared) private(t, first, k, a) reduction(+:n_within)
+      !$omp parallel default(shared) private(t, k, a) reduction(+:n_within)
       t = 0
       !$ t = omp_get_thread_num()
-      c_t(:, t) = 0.0_dp
-      d_t(:, t) = 0.0_dp
-      p_t(:, :, t) = 0.0_dp
-      av_t(:, :, t) = 0.0_dp
-      mv_t(:, :, t) = 0.0_dp
-      g_t(:, :, t) = 0.0_dp
-      !$omp do schedule(static)
-      do first = 1, size(pair_i), block_size
-        call pass_block(first, c_t(:, t), d_t(:, t), p_t(:, :, t), av_t(:, :, t), mv_t(:, :, t), &
-                        g_t(:, :, t), n_within)
-      end do
-      !$omp end do
+      if (c%do_c) c_t(:, t) = 0.0_dp
+      if (c%do_d) d_t(:, t) = 0.0_dp
+      if (c%do_p .and. .not. c%cspm) p_t(:, :, t) = 0.0_dp
+      if (c%do_av) av_t(:, :, t) = 0.0_dp
+      if (c%do_mv) mv_t(:, :, t) = 0.0_dp
+      if (c%cspm) g_t(:, :, t) = 0.0_dp
+      call both_kinds(c_t(:, t), d_t(:, t), p_t(:, :, t), av_t(:, :, t), mv_t(:, :, t), &
+                      g_t(:, :, t), n_within)
+      !$omp barrier
       !$omp do schedule(static)
       do a = 1, n
         do k = 0, nt - 1
-          if (do_c) acc_c(a) = acc_c(a) + c_t(a, k)
-          if (do_d) acc_d(a) = acc_d(a) + d_t(a, k)
-          if (do_p .and. .not. cspm) acc_p(:, a) = acc_p(:, a) + p_t(:, a, k)
-          if (do_av) acc_av(:, a) = acc_av(:, a) + av_t(:, a, k)
-          if (do_mv) acc_mv(:, a) = acc_mv(:, a) + mv_t(:, a, k)
-          if (cspm) grad_p(:, a) = grad_p(:, a) + g_t(:, a, k)
+          if (c%do_c) acc_c(a) = acc_c(a) + c_t(a, k)
+          if (c%do_d) acc_d(a) = acc_d(a) + d_t(a, k)
+          if (c%do_p .and. .not. c%cspm) acc_p(:, a) = acc_p(:, a) + p_t(:, a, k)
+          if (c%do_av) acc_av(:, a) = acc_av(:, a) + av_t(:, a, k)
+          if (c%do_mv) acc_mv(:, a) = acc_mv(:, a) + mv_t(:, a, k)
+          if (c%cspm) grad_p(:, a) = grad_p(:, a) + g_t(:, a, k)
         end do
       end do
       !$omp end do
       !$omp end parallel
     end if
-    if (cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
-    do k = 1, size(wp)  ! in the list's order: the sum of sph_budget::wall_power
-      walls_power = walls_power + wp(k)
-    end do
+    if (c%cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
+    if (c%do_wp) then
+      do k = n_inner + 1, np  ! in the list's order: the sum of sph_budget::wall_power
+        walls_power = walls_power + wp(k)
+      end do
+    end if
 
   contains
 
-    !> The pairs first .. first + block_size - 1 (or to the end), into the accumulators given:
-    !> (1) what each pair's factors read (|X_ab|^2, v_ab . X_ab, g . X_ab, the densities and
-    !> c^2 of both particles); (2) the kernels and the factors with a division (diffusion,
-    !> artificial viscosity), pair after pair with no pair waiting on another, so that the
-    !> square roots and divisions of many pairs are under way at once; (3) pair by pair,
-    !> each term switched on added to both particles. A pair of a list kept with a skin
-    !> that is beyond the support would add zeros and is left out of (3).
-    subroutine pass_block(first, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
-      integer, intent(in) :: first
-      real(dp), contiguous, intent(inout) :: acc_c(:), acc_d(:), acc_p(:, :), acc_av(:, :)
-      real(dp), contiguous, intent(inout) :: acc_mv(:, :), grad_p(:, :)
-      integer, intent(inout) :: n_within
-      real(dp), dimension(block_size) :: r2b, wb, fb, vxb, gxb, ra, rb, c2a, c2b, td, pf
-      real(dp) :: xab(3), r2, vx, fk, term, sp, cm
-      integer :: inside(block_size)
-      integer :: a, bb, d, k, kb, kk, nb, nk
-      nb = min(block_size, size(pair_i) - first + 1)
-      ! (1) the geometry of each pair, and what its factors read of both particles
-      do kb = 1, nb
-        a = pair_i(first + kb - 1)
-        bb = pair_j(first + kb - 1)
-        r2 = 0.0_dp
-        vx = 0.0_dp   ! v_ab . X_ab
-        term = 0.0_dp ! g . X_ab
-        do d = 1, 3
-          xab(d) = q(d, a) - q(d, bb)
+    !> The blocks of both kinds of pair, into the accumulators given (on several threads,
+    !> a contiguous run of each kind's blocks per thread, within a parallel region), each
+    !> block by the pass_block routine of the number of components.
+    subroutine both_kinds(s_c, s_d, s_p, s_av, s_mv, s_g, within)
+      real(dp), contiguous, intent(inout) :: s_c(:), s_d(:), s_p(:, :), s_av(:, :)
+      real(dp), contiguous, intent(inout) :: s_mv(:, :), s_g(:, :)
+      integer, intent(inout) :: within
+      integer :: kind, block, first, last, lo, hi
+      do kind = 1, 2
+        lo = merge(1, n_inner + 1, kind == 1)
+        hi = merge(n_inner, np, kind == 1)
+        !$omp do schedule(static)
+        do block = 1, n_blocks(kind)
+          first = lo + (block - 1) * block_size
+          last = min(first + block_size - 1, hi)
+          select case (dim)
+          case (2)
+            call pass_block_2d(n, np, q, p, v_visc, pair_i, pair_j, first, last, kind == 1, c, &
+                               s_c, s_d, s_p, s_av, s_mv, s_g, wp, within)
+          case (1)
+            call pass_block_1d(n, np, q, p, v_visc, pair_i, pair_j, first, last, kind == 1, c, &
+                               s_c, s_d, s_p, s_av, s_mv, s_g, wp, within)
+          case default
+            call pass_block_3d(n, np, q, p, v_visc, pair_i, pair_j, first, last, kind == 1, c, &
+                               s_c, s_d, s_p, s_av, s_mv, s_g, wp, within)
+          end select
         end do
-        if (periodic) xab = periodic_image(xab, per3, inv3)
-        do d = 1, 3
-          r2 = r2 + xab(d)**2
-        end do
-        do d = 1, 3
-          vx = vx + (q(3 + d, a) - q(3 + d, bb)) * xab(d)
-          term = term + g3(d) * xab(d)
-        end do
-        r2b(kb) = r2
-        vxb(kb) = vx
-        gxb(kb) = term
-        ra(kb) = q(i_rho, a)
-        rb(kb) = q(i_rho, bb)
-        c2a(kb) = q(i_c2, a)
-        c2b(kb) = q(i_c2, bb)
+        !$omp end do nowait
       end do
-      ! (2) 5 the kernels, and the factors with a division
-      call block_kernels(s%kernel_id, alpha, inv_h, r2b(:nb), wb(:nb), fb(:nb))
-      if (do_d .and. hydro) then                         ! density diffusion, Eq. (9)
-        td(:nb) = density_diffusion_pair(coeff, ra(:nb), rb(:nb), &
-                  hydrostatic_density_difference(ra(:nb), rb(:nb), c2a(:nb), c2b(:nb), &
-                                                 gxb(:nb)), fb(:nb))
-      else if (do_d) then
-        td(:nb) = density_diffusion_pair(coeff, ra(:nb), rb(:nb), 0.0_dp, fb(:nb))
-      end if
-      if (do_av) pf(:nb) = artificial_viscosity_pair(vxb(:nb), r2b(:nb), ra(:nb), rb(:nb), s%c0, &
-                                                     s%av_alpha, s%av_beta, s%h) * fb(:nb)
-      ! the pairs within the support, without a branch (a list kept with a skin has about
-      ! a quarter beyond it, in no order a branch predictor could learn)
-      nk = 0
-      do kb = 1, nb
-        inside(nk + 1) = kb
-        nk = nk + merge(1, 0, r2b(kb) < r2_support)
-      end do
-      n_within = n_within + nk
-      ! (3) each term to both particles, pair by pair
-      do kk = 1, nk
-        kb = inside(kk)
-        r2 = r2b(kb)
-        k = first + kb - 1
-        a = pair_i(k)
-        bb = pair_j(k)
-        fk = fb(kb)
-        do d = 1, 3
-          xab(d) = q(d, a) - q(d, bb)
-        end do
-        if (periodic) xab = periodic_image(xab, per3, inv3)
-        if (do_c) then                                   ! Eq. (9)
-          term = continuity_pair(vxb(kb), fk)
-          acc_c(a) = acc_c(a) + q(i_m, bb) * term
-          acc_c(bb) = acc_c(bb) + q(i_m, a) * term
-        end if
-        if (do_d .and. bb <= n_fluid) then               ! its diffusion, fluid pairs only
-          acc_d(a) = acc_d(a) + q(i_vol, bb) * td(kb)
-          acc_d(bb) = acc_d(bb) - q(i_vol, a) * td(kb)
-        end if
-        if (cspm) then                                   ! the CSPM form of Eq. (6)
-          sp = cspm_pressure_pair(p(a), p(bb), fk)
-          do d = 1, dim
-            grad_p(d, a) = grad_p(d, a) + q(i_vol, bb) * sp * xab(d)
-            grad_p(d, bb) = grad_p(d, bb) + q(i_vol, a) * sp * xab(d)
-          end do
-        else if (do_p) then                              ! Eq. (6)
-          sp = pressure_pair(q(i_pr2, a), q(i_pr2, bb), fk)
-          do d = 1, dim
-            term = sp * xab(d)
-            acc_p(d, a) = acc_p(d, a) - q(i_m, bb) * term
-            acc_p(d, bb) = acc_p(d, bb) + q(i_m, a) * term
-          end do
-        end if
-        if (do_av .and. bb <= n_fluid) then              ! artificial viscosity, fluid pairs
-          do d = 1, dim
-            term = pf(kb) * xab(d)
-            acc_av(d, a) = acc_av(d, a) - q(i_m, bb) * term
-            acc_av(d, bb) = acc_av(d, bb) + q(i_m, a) * term
-          end do
-        end if
-        if (do_mv) then                                  ! laminar viscosity, Eq. (14)
-          cm = morris_pair(s%nu, eta2, ra(kb), rb(kb), r2, fk)
-          acc_mv(:, a) = acc_mv(:, a) + q(i_m, bb) * cm * (v_visc(:, a) - v_visc(:, bb))
-          acc_mv(:, bb) = acc_mv(:, bb) - q(i_m, a) * cm * (v_visc(:, a) - v_visc(:, bb))
-        end if
-        if (do_wp .and. bb > n_fluid .and. a <= n_fluid .and. fk /= 0.0_dp) then
-          sp = 0.0_dp                                    ! the walls' power: v_a . X_aw
-          do d = 1, 3
-            sp = sp + q(3 + d, a) * xab(d)
-          end do
-          wp(k) = wall_power_pair(q(i_m, a), q(i_m, bb), q(i_pr2, a), q(i_pr2, bb), vxb(kb), sp, fk)
-        end if
-      end do
-    end subroutine pass_block
+    end subroutine both_kinds
   end subroutine fused_pass
+
+  !> The pairs first .. last of the fused pass (fused_pass), at most block_size of them and
+  !> all of one kind: two fluid particles (`fluid_pairs`) or a fluid particle and a type
+  !> II wall particle. (1) what each pair's factors read: X_ab, |X_ab|^2, v_ab . X_ab,
+  !> g . X_ab, the densities and c^2 of both particles; (2) the kernels
+  !> (sph_kernels::block_kernels) and the factors with a division (density_diffusion_pair,
+  !> artificial_viscosity_pair, between fluid particles), pair after pair with no pair
+  !> waiting on another, so that the square roots and divisions of many pairs are under
+  !> way at once; (3) pair by pair, the other factors (continuity_pair, pressure_pair,
+  !> morris_pair, wall_power_pair) and each term switched on added to both particles, in
+  !> the same operations as the term's own loop (sph_density, sph_forces, sph_budget). A
+  !> pair of a list kept with a skin that is beyond the support would add zeros and is
+  !> left out of (3).
+  !>
+  !> Every array has its explicit shape, and the number of components `nd` is a constant:
+  !> the body is the file sph_pass_block.inc, included in one routine for each number of
+  !> components (pass_block_2d, the tanks'; _1d and _3d), so that the compiler unrolls
+  !> every loop over the components. The table `q` holds, per particle, X (1 : nd),
+  !> v (nd + 1 : 2 nd), then m, rho, P/rho^2, m/rho and c^2.
+  subroutine pass_block_2d(n, np, q, p, v_visc, pair_i, pair_j, first, last, fluid_pairs, &
+                           c, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, wp, n_within)
+    integer, parameter :: nd = 2
+    include 'sph_pass_block.inc'
+  end subroutine pass_block_2d
+
+  !> pass_block_2d for 1 component (the same body)
+  subroutine pass_block_1d(n, np, q, p, v_visc, pair_i, pair_j, first, last, fluid_pairs, &
+                           c, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, wp, n_within)
+    integer, parameter :: nd = 1
+    include 'sph_pass_block.inc'
+  end subroutine pass_block_1d
+
+  !> pass_block_2d for 3 components (the same body)
+  subroutine pass_block_3d(n, np, q, p, v_visc, pair_i, pair_j, first, last, fluid_pairs, &
+                           c, acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, wp, n_within)
+    integer, parameter :: nd = 3
+    include 'sph_pass_block.inc'
+  end subroutine pass_block_3d
 
 end module sph_momentum

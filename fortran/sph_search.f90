@@ -21,13 +21,14 @@ module sph_search
   public :: direct_search, grid_search, neighbour_lists, split_pairs, search_pairs
 
   !> A pair list that a time loop keeps from step to step (inside the core only: the
-  !> facade passes plain arrays). The SPH pairs are pair_i/pair_j(1 : n_near), the pairs
-  !> beyond the split (fluid with the type I contour) the last n_far entries; w and f
-  !> have room for the kernel values of every pair.
+  !> facade passes plain arrays). The SPH pairs are pair_i/pair_j(1 : n_near): the pairs
+  !> of two fluid particles first (1 : n_inner), then the fluid's pairs with type II walls;
+  !> the pairs beyond the split (fluid with the type I contour) the last n_far entries; w
+  !> and f have room for the kernel values of every pair.
   type, public :: pair_store
     integer, allocatable :: pair_i(:), pair_j(:)
     real(dp), allocatable :: w(:), f(:)
-    integer :: n_near = 0, n_far = 0
+    integer :: n_near = 0, n_far = 0, n_inner = 0
   end type pair_store
 
   !> The most pairs a list may count: its counter and the caller's sizes are 32-bit
@@ -429,7 +430,10 @@ contains
   !> Step 3 into a kept list: the grid or the direct search (Fig. 3) of the pairs of
   !> particles 1 .. size(x, 2), pairs of two particles beyond n_active left out and those
   !> reaching beyond n_split written apart (see grid_search). When the list is too small
-  !> it is made a quarter larger than the search needs and the search is run again.
+  !> it is made a quarter larger than the search needs and the search is run again. The
+  !> SPH pairs are then split (split_pairs): those of two particles <= n_active (the
+  !> fluid's) first, in the order found, then those with a wall, so that the pair loops
+  !> take each kind in a loop of its own (sph_momentum's fused pass).
   pure subroutine search_pairs(store, grid, x, r_cut, n_active, n_split, status, period)
     type(pair_store), intent(inout) :: store  !< the list, grown when needed
     logical, intent(in) :: grid               !< the grid search (else the direct one)
@@ -456,7 +460,13 @@ contains
       end if
     end do
     store%n_near = merge(needed, 0, status == status_ok)
-    if (status /= status_ok) store%n_far = 0
+    store%n_inner = 0
+    if (status /= status_ok) then
+      store%n_far = 0
+      return
+    end if
+    call split_pairs(n_active, store%pair_i(:needed), store%pair_j(:needed), store%n_inner, &
+                     status)
   end subroutine search_pairs
 
   pure subroutine grow(store, capacity, status)

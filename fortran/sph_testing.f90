@@ -240,7 +240,8 @@ contains
 
   !> The rates of a fluid at one state on the pairs given (sph_momentum::fluid_rates):
   !> the settings' n_pairs SPH pairs first in pair_i/pair_j, its n_lj fluid-contour pairs
-  !> last (the arrays may be longer: a caller's buffers). The tally's ran says which terms
+  !> last (the arrays may be longer: a caller's buffers), the SPH pairs in any order (this
+  !> routine puts the fluid's own first, as the search does). The tally's ran says which terms
   !> were evaluated, n_pairs how many SPH pairs are within the support, work the power of
   !> each budget entry at this state (W, not J). It evaluates them `repeat` times (at
   !> least once) on the same state, and `seconds` is the shortest of those evaluations,
@@ -259,9 +260,10 @@ contains
     type(fluid_setup) :: s
     type(loop_tally) :: y
     real(dp), allocatable :: w(:), f(:), v_visc(:, :)
+    integer, allocatable :: sph_i(:), sph_j(:)
     real(dp) :: power(n_budget)
     logical :: ran(n_terms)
-    integer :: np, nl, k
+    integer :: np, nl, k, n_inner
     integer(int64) :: t0, t1, rate
     seconds = 0.0_dp
     status = layout_in(n_set, n_const, n_tally)
@@ -276,14 +278,19 @@ contains
     if (status == status_ok) status = pairs_in(pair_i(max_pairs - nl + 1:), &
                                                pair_j(max_pairs - nl + 1:), n)
     if (status /= status_ok) return
-    allocate (w(np), f(np), v_visc(dim, n), stat=status)
+    allocate (w(np), f(np), v_visc(dim, n), sph_i(np), sph_j(np), stat=status)
     status = allocation_status(status)
+    if (status /= status_ok) return
+    ! the SPH pairs as the search leaves them: the fluid's own first, then those with walls
+    sph_i = pair_i(:np)
+    sph_j = pair_j(:np)
+    call core_split_pairs(n_fluid, sph_i, sph_j, n_inner, status)
     if (status /= status_ok) return
     y = tally_from(tally)
     seconds = huge(1.0_dp)
     do k = 1, max(repeat, 1)
       call system_clock(t0, rate)
-      call core_fluid_rates(s, x, v, m, rho, p, pair_i(:np), pair_j(:np), &
+      call core_fluid_rates(s, x, v, m, rho, p, sph_i, sph_j, n_inner, &
                             pair_i(max_pairs - nl + 1:), pair_j(max_pairs - nl + 1:), w, f, &
                             dvdt, drhodt, v_visc, ran, y%n_pairs, status, power)
       call system_clock(t1)
