@@ -152,10 +152,14 @@ def report(result: dict[str, Any], threads: int, tf: float, repeat: int) -> None
               f"{o['matched'][key]:>14.2f}")
     print(f"{'steps':<34} {'':>12} {o['case file']['summary']['steps']:>16} "
           f"{o['matched']['summary']['steps']:>14}")
+    print(f"{'searches of the pair list per step':<34} {'':>12} "
+          f"{o['case file']['summary']['searches_per_step']:>16.3f} "
+          f"{o['matched']['summary']['searches_per_step']:>14.3f}")
     for name in SETTINGS:
         s = o[name]["summary"]
         print(f"ratio pysph-edu ({name}) / PySPH, whole process, {threads} thread(s): "
-              f"{o[name]['wall'] / p['wall']:.2f}   (front error against Martin & Moyce "
+              f"{o[name]['wall'] / p['wall']:.2f}, stepping alone "
+              f"{o[name]['stepping'] / p['stepping']:.2f}   (front error against Martin & Moyce "
               f"{100 * s['front_error_mean']:.1f} % mean, {s['particles_outside']} outside)")
 
 
@@ -187,8 +191,9 @@ def main() -> int:
                   f"as one (stepping alone {one['stepping'] / many['stepping']:.2f}x)")
         peer_one, peer_many = results[1]["peer"]["wall"], results[n]["peer"]["wall"]
         print(f"PySPH: {n} threads {peer_one / peer_many:.2f}x as fast as one")
-    print("goals (issue): case file <= 0.25 of PySPH, matched <= 0.2, one thread each; "
-          "2 threads at least 1.6x one")
+    print("goals (the performance issue): one thread, stepping alone, case file <= 0.30 of "
+          "PySPH, matched <= 0.25; searches per step <= 0.12 matched; 2 threads at least 1.6x "
+          "one at both settings")
     if args.json:
         plain = {str(k): {"peer": r["peer"], "ours": {name: {key: o[key] for key in
                                                              ("wall", "stepping")} |

@@ -67,6 +67,8 @@ contains
     s = rho / rho0
     if (abs(gamma - 1.0_dp) < 1.0e-8_dp) then
       e = b / rho0 * (log(s) + 1.0_dp / s - 1.0_dp)
+    else if (gamma == aint(gamma)) then  ! gamma = 7: a whole power, by multiplications
+      e = b / rho0 * ((s**(nint(gamma) - 1) - 1.0_dp) / (gamma - 1.0_dp) + 1.0_dp / s - 1.0_dp)
     else
       e = b / rho0 * ((s**(gamma - 1.0_dp) - 1.0_dp) / (gamma - 1.0_dp) + 1.0_dp / s - 1.0_dp)
     end if

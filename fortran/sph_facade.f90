@@ -14,9 +14,10 @@
 !> their layout with sph_terms' table of the fluid's terms.
 module sph_facade
   use sph_kinds, only: dp
-  use sph_status, only: status_ok, status_overflow, status_bad_argument, status_no_memory
+  use sph_status, only: status_ok, status_overflow, status_bad_argument, status_no_memory, &
+                        allocation_status
   use sph_checks, only: kernel_arguments, indices_in, periods_in, pairs_in, rows_in, &
-                        fluid_arguments, layout_in
+                        fluid_arguments, layout_in, ordered_pairs_in
   use sph_kernels, only: core_kernel => kernel, &
                          core_support_factor => support_factor, n_kernels, &
                          core_pair_kernels => pair_kernels, &
@@ -38,7 +39,7 @@ module sph_facade
                              core_diffusion_dt_limit => diffusion_dt_limit, &
                              core_cfl_time_step => cfl_time_step, planes_t
   use sph_loops, only: core_plate_time_steps => plate_time_steps, &
-                       core_fluid_time_steps => fluid_time_steps
+                       core_fluid_time_steps => fluid_time_steps, kept_list
   use sph_accuracy, only: core_largest_change => largest_change
   use sph_momentum, only: core_fluid_evaluate => fluid_evaluate
   use sph_accuracy, only: core_check_fluid_state => check_fluid_state
@@ -416,9 +417,17 @@ contains
   !> `planes` are the walls as planes (a unit normal n into the fluid, then d, of n . X = d),
   !> `stepper` the integrator's state, the tally the run's counters (updated in place: why
   !> the call returned is its `stopped`, a stop code).
+  !> The pair list is kept from call to call in the caller's arrays (a Verlet list searched
+  !> again when the skin asks, not at every call): `list_i`, `list_j` the pairs (the SPH
+  !> pairs first, the contour's at the end), `x_listed` the fluid's positions at the search
+  !> (its column n_fluid + 1: the gate's lift then), `list_counts` whether the list is valid
+  !> (1) and its counts: SPH pairs, contour pairs, the SPH pairs of two fluid particles,
+  !> contour pairs within reach, and the size the arrays need. A caller whose particles
+  !> changed otherwise than through this routine sets list_counts(1) = 0; a list that has
+  !> outgrown the arrays is not kept (list_counts(1) = 0 back, the size it needs in (6)).
   subroutine fluid_time_steps(dim, n, n_fluid, n_set, settings, n_const, constants, n_planes, &
                               planes, x, v, m, rho, p, dvdt, drhodt, stepper, n_tally, tally, &
-                              status)
+                              max_list, list_i, list_j, x_listed, list_counts, status)
     integer, intent(in) :: dim, n, n_fluid, n_set, n_const, n_planes, n_tally
     integer, intent(in) :: settings(n_set)             !< sph_setup's settings
     real(dp), intent(in) :: constants(n_const)         !< sph_setup's constants
@@ -427,10 +436,16 @@ contains
     real(dp), intent(inout) :: drhodt(n)
     real(dp), intent(inout) :: stepper((2 * dim + 1) * n_fluid)  !< the integrator's state
     real(dp), intent(inout) :: tally(n_tally)          !< sph_setup's tally
+    integer, intent(in) :: max_list                    !< the size of the caller's list
+    integer, intent(inout) :: list_i(max_list), list_j(max_list)  !< the pairs kept
+    real(dp), intent(inout) :: x_listed(dim, n_fluid + 1)  !< at the search; the gate's lift
+    integer, intent(inout) :: list_counts(6)           !< valid, n_near, n_far, n_inner, n_lj, size
     integer, intent(out) :: status
     type(fluid_setup) :: s
     type(loop_tally) :: y
     type(planes_t) :: walls
+    type(kept_list) :: kept
+    integer :: n_near, n_far, top
     status = layout_in(n_set, n_const, n_tally)
     if (status /= status_ok) return
     s = setup_from(n_fluid, settings, constants)
@@ -446,8 +461,53 @@ contains
     y = tally_from(tally)
     y%ran = .false.         ! what this call evaluates, and its seconds
     y%seconds = 0.0_dp
-    call core_fluid_time_steps(s, walls, x, v, m, rho, p, dvdt, drhodt, stepper, y, status)
+    if (list_counts(1) /= 0) then  ! the list of the call before, checked
+      n_near = list_counts(2)
+      n_far = list_counts(3)
+      if (n_near < 0 .or. n_far < 0 .or. n_near + n_far > max_list .or. list_counts(4) < 0 &
+          .or. list_counts(4) > n_near .or. list_counts(5) < 0 .or. list_counts(5) > n_far) then
+        status = status_bad_argument
+        return
+      end if
+      status = ordered_pairs_in(list_i(:n_near), list_j(:n_near), n)
+      if (status == status_ok) status = pairs_in(list_i(max_list - n_far + 1:), &
+                                                 list_j(max_list - n_far + 1:), n)
+      if (status /= status_ok) return
+      allocate (kept%store%pair_i(max_list), kept%store%pair_j(max_list), &
+                kept%store%w(max_list), kept%store%f(max_list), kept%x_listed(dim, n_fluid), &
+                stat=status)
+      status = allocation_status(status)
+      if (status /= status_ok) return
+      kept%store%pair_i(:n_near) = list_i(:n_near)
+      kept%store%pair_j(:n_near) = list_j(:n_near)
+      kept%store%pair_i(max_list - n_far + 1:) = list_i(max_list - n_far + 1:)
+      kept%store%pair_j(max_list - n_far + 1:) = list_j(max_list - n_far + 1:)
+      kept%store%n_near = n_near
+      kept%store%n_far = n_far
+      kept%store%n_inner = list_counts(4)
+      kept%n_lj = list_counts(5)
+      kept%x_listed = x_listed(:, :n_fluid)
+      kept%lift_listed = x_listed(1, n_fluid + 1)
+      kept%listed = .true.
+    end if
+    call core_fluid_time_steps(s, walls, x, v, m, rho, p, dvdt, drhodt, stepper, y, kept, status)
     call tally_into(y, tally)
+    list_counts = 0
+    if (.not. kept%listed) return
+    ! the list for the next call, where the caller's arrays hold it
+    n_near = kept%store%n_near
+    n_far = kept%store%n_far
+    list_counts(6) = n_near + n_far
+    if (n_near + n_far > max_list) return
+    top = size(kept%store%pair_i)
+    list_i(:n_near) = kept%store%pair_i(:n_near)
+    list_j(:n_near) = kept%store%pair_j(:n_near)
+    list_i(max_list - n_far + 1:) = kept%store%pair_i(top - n_far + 1:)
+    list_j(max_list - n_far + 1:) = kept%store%pair_j(top - n_far + 1:)
+    x_listed(:, :n_fluid) = kept%x_listed
+    x_listed(:, n_fluid + 1) = 0.0_dp
+    x_listed(1, n_fluid + 1) = kept%lift_listed
+    list_counts(1:5) = [1, n_near, n_far, kept%store%n_inner, kept%n_lj]
   end subroutine fluid_time_steps
 
   !> Stiffness B = c0^2 rho0 / gamma of Eq. (8) (sph_eos::tait_b).

@@ -26,6 +26,18 @@ module sph_loops
   private
   public :: plate_time_steps, fluid_time_steps
 
+  !> The pair list a fluid's loop keeps from one call to the next (a Verlet list): the
+  !> list, the fluid's positions and the gate's lift when it was searched, how many of its
+  !> contour pairs are within the Lennard-Jones force's reach, and whether it is valid at
+  !> all (not before the first search; the facade's caller says when the state changed).
+  type, public :: kept_list
+    type(pair_store) :: store
+    real(dp), allocatable :: x_listed(:, :)   !< the fluid's positions at the search (dim, nf)
+    real(dp) :: lift_listed = 0               !< the gate's lift at the search, m
+    integer :: n_lj = 0                       !< contour pairs within r0 + skin
+    logical :: listed = .false.               !< the list is valid for this state
+  end type kept_list
+
 contains
 
   !> The heat plate's loop of Fig. 10 for up to n_steps steps in one call, each step as
@@ -105,33 +117,39 @@ contains
   !> and v at the step's start, in that order.
   !> Not pure: it reads the clock, to book the time of the search, of the rates and of the
   !> rest (y%seconds). y%ran says which terms the evaluations computed (sph_terms' rows).
-  subroutine fluid_time_steps(s, walls, x, v, m, rho, p, dvdt, drhodt, stepper, y, status)
+  !> `kept` is the pair list from the call before (kept%listed false: none yet), kept for
+  !> the next: the skin's test decides when it is searched again, not the call's length.
+  subroutine fluid_time_steps(s, walls, x, v, m, rho, p, dvdt, drhodt, stepper, y, kept, status)
     type(fluid_setup), intent(in) :: s                  !< the run's constants and switches
     type(planes_t), intent(in) :: walls                 !< the walls as planes
     real(dp), contiguous, intent(inout) :: x(:, :), v(:, :), m(:), rho(:), p(:)  !< all particles
     real(dp), contiguous, intent(inout) :: dvdt(:, :), drhodt(:)  !< the last rates
     real(dp), contiguous, target, intent(inout) :: stepper(:)     !< the integrator's state
     type(loop_tally), intent(inout) :: y                !< the run's counters
+    type(kept_list), intent(inout) :: kept              !< the pair list, kept across calls
     integer, intent(out) :: status                      !< from the search or the rates
-    type(pair_store) :: store
-    real(dp), allocatable :: x_listed(:, :), v_visc(:, :)  ! the fluid at the search; work
+    real(dp), allocatable :: v_visc(:, :)               ! work
     real(dp), pointer :: v_half(:, :), rho_half(:), v_start(:, :)
-    logical :: listed, ran_now(n_terms)
-    integer :: k, limit, nf, n_lj, dim
+    logical :: ran_now(n_terms)
+    integer :: k, limit, nf, dim
     integer(int64) :: tick0, tick1, rate
-    real(dp) :: dt, largest_shift, power(n_budget), e_before(3), e_after(3), lift_listed
+    real(dp) :: dt, largest_shift, power(n_budget), e_before(3), e_after(3)
     nf = s%n_fluid
     dim = size(x, 1)
     v_half(1:dim, 1:nf) => stepper(1:dim * nf)                    ! or X at the step's start
     rho_half(1:nf) => stepper(dim * nf + 1:(dim + 1) * nf)        ! or rho at the step's start
     v_start(1:dim, 1:nf) => stepper((dim + 1) * nf + 1:(2 * dim + 1) * nf)
-    lift_listed = y%lifted
     y%n_surface = 0
     y%stopped = stop_steps
     status = status_ok
-    listed = .false.
-    n_lj = 0
-    allocate (x_listed(dim, nf), v_visc(dim, size(x, 2)))
+    if (.not. allocated(kept%x_listed)) kept%listed = .false.
+    if (kept%listed) kept%listed = size(kept%x_listed, 1) == dim .and. &
+                                   size(kept%x_listed, 2) == nf
+    if (.not. kept%listed) then
+      if (allocated(kept%x_listed)) deallocate (kept%x_listed)
+      allocate (kept%x_listed(dim, nf))
+    end if
+    allocate (v_visc(dim, size(x, 2)))
     y%dt_taken = 0.0_dp
     call system_clock(tick0, rate)
     do k = 1, s%n_steps
@@ -175,14 +193,14 @@ contains
                           e_before(2), e_before(3), s%omega2)
         if (s%leapfrog) then
           call particle_shifting(s%kernel_id, nf, s%h, s%shift, x(:, :s%n_sph), v(:, :s%n_sph), &
-                                 m, rho, store%pair_i(:store%n_near), &
-                                 store%pair_j(:store%n_near), s%period(:dim), largest_shift, &
-                                 y%n_surface, status, v_half, rho_half)
+                                 m, rho, kept%store%pair_i(:kept%store%n_near), &
+                                 kept%store%pair_j(:kept%store%n_near), s%period(:dim), &
+                                 largest_shift, y%n_surface, status, v_half, rho_half)
         else
           call particle_shifting(s%kernel_id, nf, s%h, s%shift, x(:, :s%n_sph), v(:, :s%n_sph), &
-                                 m, rho, store%pair_i(:store%n_near), &
-                                 store%pair_j(:store%n_near), s%period(:dim), largest_shift, &
-                                 y%n_surface, status)
+                                 m, rho, kept%store%pair_i(:kept%store%n_near), &
+                                 kept%store%pair_j(:kept%store%n_near), s%period(:dim), &
+                                 largest_shift, y%n_surface, status)
         end if
         if (status /= status_ok) return
         call fluid_energy(nf, s%g_body(:dim), x, v, m, rho, s%rho0, s%b, s%gamma, e_after(1), &
@@ -215,45 +233,55 @@ contains
     !> (seconds(2)), the time of both taken out of the rest (seconds(3)).
     subroutine evaluate()
       integer(int64) :: e0, e1, e2
-      integer :: top, within
+      integer :: top, within, far
       call system_clock(e0)
       call listed_pairs()
       if (status /= status_ok) return
       call system_clock(e1)
-      top = size(store%pair_i)  ! allocated by the first search above
-      call fluid_rates(s, x, v, m, rho, p, store%pair_i(:store%n_near), &
-                       store%pair_j(:store%n_near), store%n_inner, &
-                       store%pair_i(top - store%n_far + 1:top - store%n_far + n_lj), &
-                       store%pair_j(top - store%n_far + 1:top - store%n_far + n_lj), &
-                       store%w(:store%n_near), store%f(:store%n_near), dvdt, drhodt, v_visc, &
-                       ran_now, within, status, power)
+      associate (list => kept%store)
+        top = size(list%pair_i)  ! allocated by the first search above
+        far = top - list%n_far   ! the contour's pairs begin after it
+        call fluid_rates(s, x, v, m, rho, p, list%pair_i(:list%n_near), &
+                         list%pair_j(:list%n_near), list%n_inner, &
+                         list%pair_i(far + 1:far + kept%n_lj), &
+                         list%pair_j(far + 1:far + kept%n_lj), &
+                         list%w(:list%n_near), list%f(:list%n_near), dvdt, drhodt, v_visc, &
+                         ran_now, within, status, power)
+      end associate
       call system_clock(e2)
       y%seconds(1) = y%seconds(1) + real(e1 - e0, dp) / real(rate, dp)
       y%seconds(2) = y%seconds(2) + real(e2 - e1, dp) / real(rate, dp)
       y%seconds(3) = y%seconds(3) - real(e2 - e0, dp) / real(rate, dp)
       y%ran = y%ran .or. ran_now
       y%n_pairs = within
-      y%n_lj = n_lj
+      y%n_lj = kept%n_lj
     end subroutine evaluate
 
     !> 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
     !> moved more than skin/2 since (a pair then cannot have come closer than r_cut
-    !> unseen). The walls move along themselves only (a lattice that stays the same).
+    !> unseen), from step to step and from call to call. The walls move along themselves
+    !> only (a lattice that stays the same); a gate that has moved half the skin since
+    !> asks for a search.
     subroutine listed_pairs()
       integer :: top
-      if (.not. listed .or. moved_beyond(x(:, :nf), x_listed, 0.5_dp * s%skin, s%period(:dim)) &
-          .or. abs(y%lifted - lift_listed) > 0.5_dp * s%skin) then
-        call search_pairs(store, s%grid, x(:, :s%n_searched), s%r_cut + s%skin, nf, s%n_sph, &
-                          status, s%period(:dim))
-        if (status /= status_ok) return
-        x_listed = x(:, :nf)
-        lift_listed = y%lifted
-        listed = .true.
-        top = size(store%pair_i)  ! the search may have grown the list
-        ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
-        call lennard_jones_candidates(x, s%lj_r0 + s%skin, store%pair_i(top - store%n_far + 1:), &
-                                      store%pair_j(top - store%n_far + 1:), n_lj, s%period(:dim))
+      if (kept%listed) then
+        if (.not. moved_beyond(x(:, :nf), kept%x_listed, 0.5_dp * s%skin, s%period(:dim)) &
+            .and. .not. abs(y%lifted - kept%lift_listed) > 0.5_dp * s%skin) return
       end if
+      call search_pairs(kept%store, s%grid, x(:, :s%n_searched), s%r_cut + s%skin, nf, &
+                        s%n_sph, status, s%period(:dim))
+      kept%listed = status == status_ok
+      if (status /= status_ok) return
+      y%searches = y%searches + 1
+      kept%x_listed = x(:, :nf)
+      kept%lift_listed = y%lifted
+      associate (list => kept%store)
+        top = size(list%pair_i)  ! the search may have grown the list
+        ! the contour's pairs within the Lennard-Jones force's reach, r0 + skin
+        call lennard_jones_candidates(x, s%lj_r0 + s%skin, list%pair_i(top - list%n_far + 1:), &
+                                      list%pair_j(top - list%n_far + 1:), kept%n_lj, &
+                                      s%period(:dim))
+      end associate
     end subroutine listed_pairs
 
     !> The gate's particles where its law puts them at time t_now, with its velocity.

@@ -81,6 +81,7 @@ module sph_setup
     integer :: n_surface = 0            !< not shifted at the last step (free surface)
     real(dp) :: work(n_budget) = 0      !< the energy budget's work, accumulated, J
     logical :: ran(n_terms) = .false.   !< the terms this call evaluated
+    integer :: searches = 0             !< searches of the pair list so far
   end type loop_tally
 
   ! ------------------------------------------------------------------ the slots
@@ -101,8 +102,9 @@ module sph_setup
   integer, parameter, public :: y_t = 1, y_dt_prev = 2, y_started = 3, y_step = 4, &
     y_dt_taken = 5, y_stopped = 6, y_n_pairs = 7, y_n_lj = 8, y_pair_steps = 9, &
     y_penetration = 10, y_bounces = 11, y_lifted = 12, y_dt_range = 13, y_dt_limits = 15, &
-    y_seconds = 19, y_n_surface = 22, y_work = 23, y_ran = y_work + n_budget
-  integer, parameter, public :: n_tally = y_ran + n_terms - 1
+    y_seconds = 19, y_n_surface = 22, y_work = 23, y_ran = y_work + n_budget, &
+    y_searches = y_ran + n_terms
+  integer, parameter, public :: n_tally = y_searches
 
   !> The slots, for layout_text: array, name, first, length, meaning
   type :: slot
@@ -179,7 +181,8 @@ module sph_setup
     slot("tally", "n_surface", y_n_surface, 1, "particles the last shifting left alone", .true.), &
     slot("tally", "work", y_work, n_budget, "the energy budget's work so far, J (its entries)"), &
     slot("tally", "ran", y_ran, n_terms, "1 for each term this call evaluated (the term rows)", &
-         .true.) &
+         .true.), &
+    slot("tally", "searches", y_searches, 1, "searches of the pair list so far", .true.) &
     ]
 
 contains
@@ -258,6 +261,7 @@ contains
     y%n_surface = nint(tally(y_n_surface))
     y%work = tally(y_work:y_work + n_budget - 1)
     y%ran = tally(y_ran:y_ran + n_terms - 1) /= 0.0_dp
+    y%searches = nint(tally(y_searches))
   end function tally_from
 
   !> The facade's array from the tally.
@@ -282,6 +286,7 @@ contains
     tally(y_n_surface) = real(y%n_surface, dp)
     tally(y_work:y_work + n_budget - 1) = y%work
     tally(y_ran:y_ran + n_terms - 1) = merge(1.0_dp, 0.0_dp, y%ran)
+    tally(y_searches) = real(y%searches, dp)
   end subroutine tally_into
 
   !> The slots as lines of text for the Python side, after the term table's: `setting`,

@@ -21,8 +21,14 @@ CAUGHT = tuple(getattr(_signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if h
 for _signum in CAUGHT:  # from here on no signal raises while the command loads
     _signal.signal(_signum, _note)
 
+import os  # noqa: E402
 import signal  # noqa: E402
 import sys  # noqa: E402
+
+# numpy's BLAS would start a thread per core that waits, spinning, for work it hardly ever
+# gets here (a few small products per record), and takes a core from the Fortran's OpenMP
+# threads while it spins: one thread, unless the user asks for more
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 EXIT = {1: 129, 2: 130, 15: 143}
 

@@ -104,8 +104,10 @@ class Loop:
                 "case": p.case.as_dict(), "scalars": p.scalars(), "routines": recorded(),
                 "frame_times": self.frame_times, "output_times": self.output_times,
                 "checks": self.checks}
-        write_npz(path, **p.carried(), **{f"history_{k}": np.array(v)
-                                          for k, v in self.history.items()},
+        # arrays whose size the run's state decides (a kept pair list), beside the carried
+        kept = p.kept_arrays() if hasattr(p, "kept_arrays") else {}
+        write_npz(path, **p.carried(), **kept, **{f"history_{k}": np.array(v)
+                                                  for k, v in self.history.items()},
                   **frame_arrays(self.frames), meta=json.dumps(meta))
 
     def resume(self, path: Path) -> dict[str, str]:
@@ -126,6 +128,8 @@ class Loop:
                 _check_meta(path, meta, p)
                 for key, array in carried.items():
                     np.copyto(array, data.read(key, shape=array.shape, kind=array.dtype.kind))
+                if hasattr(p, "restore_kept"):  # their sizes from the carried just read
+                    p.restore_kept(data.read)
                 self.history = _checked_history(path, data, p, meta["scalars"]["step"])
                 self.frames = _checked_frames(path, data, p, len(p.kind))
             p.restore(meta["scalars"])

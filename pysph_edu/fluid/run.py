@@ -9,6 +9,7 @@ driver what it records: the histories, the checks of step 13, the summary.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,48 @@ from .tables import Packed, tables
 
 NON_FINITE = ("position", "velocity", "acceleration", "density", "density_rate", "pressure")
 """What sph_accuracy::check_fluid_state finds not finite (the names of its codes)."""
+
+
+class KeptPairs:
+    """The pair list ``sph_loops::fluid_time_steps`` keeps from one call to the next, in
+    arrays of this side (no state lives in the compiled core between calls): the pairs,
+    the fluid's positions at the search and the gate's lift then, and the counts
+    (``counts[0]`` 1 while the list is valid). A list that outgrew the arrays comes back
+    invalid, with the size it needs: :meth:`grow` makes them that large and a quarter more,
+    and the next call searches again."""
+
+    def __init__(self, n: int, n_fluid: int, dim: int) -> None:
+        self.i = np.zeros(24 * n, dtype=np.int32)      # about twice a 2D tank's pairs
+        self.j = np.zeros_like(self.i)
+        self.x_listed = np.zeros((dim, n_fluid + 1), order="F")
+        self.counts = np.zeros(6, dtype=np.int32)
+
+    def grow(self, needed: int | None = None) -> None:
+        needed = int(self.counts[5]) if needed is None else needed
+        if needed > self.i.size:
+            self.i = np.zeros(needed + needed // 4 + 64, dtype=np.int32)
+            self.j = np.zeros_like(self.i)
+
+    def arrays(self) -> dict[str, NDArray]:
+        """The pairs of a valid list as a checkpoint keeps them (none of an invalid one): the
+        SPH pairs, then the contour's (their sizes are in ``counts``)."""
+        n_near, n_far = (int(c) for c in self.counts[1:3]) if self.counts[0] else (0, 0)
+        top = self.i.size
+        return {"kept_i": np.concatenate([self.i[:n_near], self.i[top - n_far:]]),
+                "kept_j": np.concatenate([self.j[:n_near], self.j[top - n_far:]])}
+
+    def restore(self, read: Callable[..., NDArray], n: int) -> None:
+        """The pairs of :meth:`arrays` back, with ``counts`` already read: ``read(name,
+        shape=..., kind=...)`` reads one array of a checkpoint, of the size the counts give
+        (at most 64 pairs a particle, or the checkpoint is refused)."""
+        n_near, n_far = (int(c) for c in self.counts[1:3]) if self.counts[0] else (0, 0)
+        if n_near < 0 or n_far < 0 or n_near + n_far > 64 * n:
+            raise ValueError("the checkpoint's pair list has an impossible size")
+        self.grow(n_near + n_far)
+        top = self.i.size
+        for mine, name in ((self.i, "kept_i"), (self.j, "kept_j")):
+            pairs = read(name, shape=(n_near + n_far,), kind="i")
+            mine[:n_near], mine[top - n_far:] = pairs[:n_near], pairs[n_near:]
 
 
 class TankRun:
@@ -55,7 +98,8 @@ class TankRun:
         self.tally: Packed = tables().tally.new()   # t, step, bounces, work, ... by name
         self.tally["dt_range"] = [math.inf, 0.0]
         self.tally["started"] = int(self.integrator.started)
-        self.pair_steps_start = 0.0
+        self.pair_steps_start = self.searches_start = 0.0
+        self.pairs = KeptPairs(tank.n, nf, tank.x.shape[1])  # the loop's list, call to call
         self.energy0 = math.nan  # the fluid's energy at t = 0 (kinetic + potential + elastic)
         self.next_output = 0.0
         self.stopped_by = self.stop_reason
@@ -118,7 +162,17 @@ class TankRun:
         tank = self.tank
         return {"x": tank.x, "v": tank.v, "rho": tank.rho, "p": tank.p, "m": tank.m,
                 "dvdt": self.dvdt, "drhodt": self.drhodt, "x0": self.x0,
-                **self.integrator.state()}
+                **self.integrator.state(), "list_counts": self.pairs.counts,
+                "x_listed": self.pairs.x_listed}
+
+    def kept_arrays(self) -> dict[str, NDArray]:
+        """The pair list the loop keeps, for a checkpoint: a resumed run steps on the same
+        list, bit for bit (its size is the state's, so not among :meth:`carried`)."""
+        return self.pairs.arrays()
+
+    def restore_kept(self, read: Callable[..., NDArray]) -> None:
+        """The pair list of :meth:`kept_arrays` from a checkpoint (after :meth:`carried`)."""
+        self.pairs.restore(read, self.tank.n)
 
     def scalars(self) -> dict[str, Any]:
         """The tally by name (what the loop carries), the next snapshot's time and the
@@ -133,6 +187,7 @@ class TankRun:
             self.tally[name] = scalars[name]
         self.next_output, self.energy0 = scalars["next_output"], scalars["energy0"]
         self.pair_steps_start = self.tally["pair_steps"]
+        self.searches_start = self.tally["searches"]
         self.integrator.started = True
         self.tally["started"] = 1
 
@@ -170,7 +225,9 @@ class TankRun:
             n_fluid=tank.n_fluid, settings=settings, constants=constants,
             planes=np.asfortranarray(np.vstack([normals, offsets[None, :]])), x=tank.x.T,
             v=tank.v.T, m=tank.m, rho=tank.rho, p=tank.p, dvdt=self.dvdt.T, drhodt=self.drhodt,
-            stepper=self.integrator.stepper, tally=self.tally.array)
+            stepper=self.integrator.stepper, tally=self.tally.array, list_i=self.pairs.i,
+            list_j=self.pairs.j, x_listed=self.pairs.x_listed, list_counts=self.pairs.counts)
+        self.pairs.grow()
         self.integrator.started = bool(self.tally["started"])
         seconds = self.tally["seconds"]
         clock.lap("integration")
@@ -349,6 +406,7 @@ class TankRun:
             "particle_steps_per_s": nf * steps_run / loop_time if loop_time > 0 else 0.0,
             "ns_per_pair": 1e9 * loop_time / max(pair_steps, 1),
             "pairs_per_step": pair_steps / max(steps_run, 1),
+            "searches_per_step": (self.tally["searches"] - self.searches_start) / max(steps_run, 1),
             "dt_limited_by": {name: int(limits[k]) for k, name in (
                 (1, "acoustic"), (2, "viscous"), (3, "force"), (0, "fixed"))},
             "dt_min": float(dt_range[0]), "dt_max": float(dt_range[1]),

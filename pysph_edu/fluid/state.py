@@ -232,6 +232,7 @@ def displacements(tank: Tank, x0: NDArray) -> NDArray:
     has moved by what it travelled)."""
     d = tank.x[: tank.n_fluid] - x0
     period = tank.period
-    d -= period * np.round(np.divide(d, period, out=np.zeros_like(d), where=period > 0))
-    return np.sqrt(np.sum(d**2, axis=1))
+    if np.any(period > 0):
+        d -= period * np.round(np.divide(d, period, out=np.zeros_like(d), where=period > 0))
+    return np.sqrt(np.einsum("ij,ij->i", d, d))
 
