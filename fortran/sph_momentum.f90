@@ -478,7 +478,7 @@ contains
     real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
     real(dp), allocatable :: wp(:)                     ! the walls' power of each pair
     type(pass_setup) :: c
-    integer :: dim, n, np, nt, t, k, a, n_fluid, n_blocks(2)
+    integer :: dim, n, np, nt, t, k, a, n_fluid, n_blocks(2), lo, hi
     dim = size(x, 1)
     n = size(x, 2)
     np = size(pair_i)
@@ -533,39 +533,41 @@ contains
     if (nt == 1 .or. np <= block_size) then
       call both_kinds(acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
     else
-      ! Threads take contiguous runs of blocks of each kind, each adding into its own
-      ! accumulators, which are then added in the order of the threads: the same numbers
-      ! for the same number of threads, and within round-off of one thread's (no atomics,
-      ! no race).
-      allocate (c_t(n, 0:nt - 1), d_t(n, 0:nt - 1), p_t(dim, n, 0:nt - 1), &
-                av_t(dim, n, 0:nt - 1), mv_t(dim, n, 0:nt - 1), g_t(dim, n, 0:nt - 1), &
-                stat=status)
+      ! Threads take contiguous runs of blocks of each kind, the first adding into the
+      ! accumulators themselves (0 where they begin) and each other into its own, which
+      ! are then added in the order of the threads, a run of particles per thread: the
+      ! same numbers for the same number of threads, and within round-off of one thread's
+      ! (no atomics, no race).
+      allocate (c_t(n, nt - 1), d_t(n, nt - 1), p_t(dim, n, nt - 1), av_t(dim, n, nt - 1), &
+                mv_t(dim, n, nt - 1), g_t(dim, n, nt - 1), stat=status)
       status = allocation_status(status)
       if (status /= status_ok) return
-      !$omp parallel default(shared) private(t, k, a) reduction(+:n_within)
+      !$omp parallel default(shared) private(t, k, lo, hi) reduction(+:n_within)
       t = 0
       !$ t = omp_get_thread_num()
-      if (c%do_c) c_t(:, t) = 0.0_dp
-      if (c%do_d) d_t(:, t) = 0.0_dp
-      if (c%do_p .and. .not. c%cspm) p_t(:, :, t) = 0.0_dp
-      if (c%do_av) av_t(:, :, t) = 0.0_dp
-      if (c%do_mv) mv_t(:, :, t) = 0.0_dp
-      if (c%cspm) g_t(:, :, t) = 0.0_dp
-      call both_kinds(c_t(:, t), d_t(:, t), p_t(:, :, t), av_t(:, :, t), mv_t(:, :, t), &
-                      g_t(:, :, t), n_within)
+      if (t == 0) then
+        call both_kinds(acc_c, acc_d, acc_p, acc_av, acc_mv, grad_p, n_within)
+      else
+        if (c%do_c) c_t(:, t) = 0.0_dp
+        if (c%do_d) d_t(:, t) = 0.0_dp
+        if (c%do_p .and. .not. c%cspm) p_t(:, :, t) = 0.0_dp
+        if (c%do_av) av_t(:, :, t) = 0.0_dp
+        if (c%do_mv) mv_t(:, :, t) = 0.0_dp
+        if (c%cspm) g_t(:, :, t) = 0.0_dp
+        call both_kinds(c_t(:, t), d_t(:, t), p_t(:, :, t), av_t(:, :, t), mv_t(:, :, t), &
+                        g_t(:, :, t), n_within)
+      end if
       !$omp barrier
-      !$omp do schedule(static)
-      do a = 1, n
-        do k = 0, nt - 1
-          if (c%do_c) acc_c(a) = acc_c(a) + c_t(a, k)
-          if (c%do_d) acc_d(a) = acc_d(a) + d_t(a, k)
-          if (c%do_p .and. .not. c%cspm) acc_p(:, a) = acc_p(:, a) + p_t(:, a, k)
-          if (c%do_av) acc_av(:, a) = acc_av(:, a) + av_t(:, a, k)
-          if (c%do_mv) acc_mv(:, a) = acc_mv(:, a) + mv_t(:, a, k)
-          if (c%cspm) grad_p(:, a) = grad_p(:, a) + g_t(:, a, k)
-        end do
+      lo = 1 + int(int(n, int64) * t / nt)        ! this thread's particles
+      hi = int(int(n, int64) * (t + 1) / nt)
+      do k = 1, nt - 1
+        if (c%do_c) acc_c(lo:hi) = acc_c(lo:hi) + c_t(lo:hi, k)
+        if (c%do_d) acc_d(lo:hi) = acc_d(lo:hi) + d_t(lo:hi, k)
+        if (c%do_p .and. .not. c%cspm) acc_p(:, lo:hi) = acc_p(:, lo:hi) + p_t(:, lo:hi, k)
+        if (c%do_av) acc_av(:, lo:hi) = acc_av(:, lo:hi) + av_t(:, lo:hi, k)
+        if (c%do_mv) acc_mv(:, lo:hi) = acc_mv(:, lo:hi) + mv_t(:, lo:hi, k)
+        if (c%cspm) grad_p(:, lo:hi) = grad_p(:, lo:hi) + g_t(:, lo:hi, k)
       end do
-      !$omp end do
       !$omp end parallel
     end if
     if (c%cspm) call apply_cspm(rho, l_mat, grad_p, acc_p)
