@@ -86,21 +86,35 @@ contains
     end do
   end subroutine plate_time_steps
 
-  !> True when a particle has moved farther than `limit` from where it was listed (in a
-  !> periodic direction, to the nearest image: a particle that came back through the
-  !> opposite side has moved by what it travelled, not by the period).
-  pure logical function moved_beyond(x, x_listed, limit, period) result(moved)
+  !> True when the list searched within r_cut + skin may have missed a pair that is now
+  !> within r_cut: two particles come closer by at most the sum of how far each has moved
+  !> since the search, so the list holds while the two largest displacements of the fluid
+  !> add up to at most the skin, $d_1 + d_2 \le s$ (Verlet's list; the test of half the skin
+  !> for every particle, $2 d_1 \le s$, is the cruder form of it). The walls do not move
+  !> but along themselves; a gate lifted by `lift` since the search moves its particles
+  !> that far, and counts as a third displacement: $d_1 + \max(d_2, lift) \le s$. In a
+  !> periodic direction a displacement is to the nearest image (a particle that came back
+  !> through the opposite side has moved by what it travelled, not by the period).
+  pure logical function moved_beyond(x, x_listed, skin, lift, period) result(moved)
     real(dp), contiguous, intent(in) :: x(:, :), x_listed(:, :)
-    real(dp), intent(in) :: limit
+    real(dp), intent(in) :: skin                     !< the list's skin beyond r_cut, m
+    real(dp), intent(in) :: lift                     !< the gate's lift since the search, m
     real(dp), contiguous, intent(in) :: period(:)    !< L per direction (0: not periodic)
-    real(dp) :: largest, per(size(x, 1)), inv(size(x, 1))
+    real(dp) :: first, second, d2, per(size(x, 1)), inv(size(x, 1))
     integer :: a
     call periodic_factors(size(x, 1), per, inv, period)
-    largest = 0.0_dp
+    first = 0.0_dp   ! the two largest squared displacements
+    second = 0.0_dp
     do a = 1, size(x, 2)
-      largest = max(largest, sum(periodic_image(x(:, a) - x_listed(:, a), per, inv)**2))
+      d2 = sum(periodic_image(x(:, a) - x_listed(:, a), per, inv)**2)
+      if (.not. d2 <= first) then  ! a NaN position lands here, and searches again
+        second = first
+        first = d2
+      else if (d2 > second) then
+        second = d2
+      end if
     end do
-    moved = .not. largest <= limit**2  ! a NaN position searches again (and fails there)
+    moved = .not. sqrt(first) + max(sqrt(second), abs(lift)) <= skin
   end function moved_beyond
 
   !> The loop of Fig. 8 for a fluid, up to s%n_steps steps in one call, each step as the
@@ -257,16 +271,16 @@ contains
       y%n_lj = kept%n_lj
     end subroutine evaluate
 
-    !> 3 the pair list, searched within r_cut + skin; kept while no fluid particle has
-    !> moved more than skin/2 since (a pair then cannot have come closer than r_cut
-    !> unseen), from step to step and from call to call. The walls move along themselves
-    !> only (a lattice that stays the same); a gate that has moved half the skin since
-    !> asks for a search.
+    !> 3 the pair list, searched within r_cut + skin; kept while the two largest
+    !> displacements of the fluid since add up to at most the skin (a pair then cannot
+    !> have come closer than r_cut unseen; `moved_beyond`, with the gate's lift), from
+    !> step to step and from call to call. The walls move along themselves only (a
+    !> lattice that stays the same).
     subroutine listed_pairs()
       integer :: top
       if (kept%listed) then
-        if (.not. moved_beyond(x(:, :nf), kept%x_listed, 0.5_dp * s%skin, s%period(:dim)) &
-            .and. .not. abs(y%lifted - kept%lift_listed) > 0.5_dp * s%skin) return
+        if (.not. moved_beyond(x(:, :nf), kept%x_listed, s%skin, y%lifted - kept%lift_listed, &
+                               s%period(:dim))) return
       end if
       call search_pairs(kept%store, s%grid, x(:, :s%n_searched), s%r_cut + s%skin, nf, &
                         s%n_sph, status, s%period(:dim))

@@ -117,6 +117,9 @@ def _guarded(name: str, routine: Any) -> Any:
 
 def _check_in_place(routine: str, key: str, value: Any, rank: int, dtype: Any) -> None:
     """Refuse an array that the Fortran would not update where the caller looks."""
+    if isinstance(value, np.ndarray) and value.dtype == dtype and value.flags.writeable \
+            and value.ndim == rank and value.flags.f_contiguous:
+        return  # the common case, at every call of the loop: nothing to say
     what = f"core.{routine}: {key} is updated in place, so it must be a writeable " \
            f"{np.dtype(dtype).name} array{' in Fortran order' if rank > 1 else ''}"
     if not isinstance(value, np.ndarray):

@@ -100,6 +100,7 @@ class TankRun:
         self.tally["started"] = int(self.integrator.started)
         self.pair_steps_start = self.searches_start = 0.0
         self.pairs = KeptPairs(tank.n, nf, tank.x.shape[1])  # the loop's list, call to call
+        self._loop_arrays: tuple[NDArray, NDArray, NDArray] | None = None  # advance's
         self.energy0 = math.nan  # the fluid's energy at t = 0 (kinetic + potential + elastic)
         self.next_output = 0.0
         self.stopped_by = self.stop_reason
@@ -210,20 +211,27 @@ class TankRun:
         n = self.record_every - self.step % self.record_every
         if self.check_every:
             n = min(n, self.check_every - self.step % self.check_every)
-        normals, offsets = tank.planes
-        settings, constants = packed(self.case, self.cst, tank, {
-            "leapfrog": int(self.integrator.leapfrog),
-            "integrate_density": int(num.density == "continuity"),
-            "check": int(bool(self.check_every)), "reflecting": int(self.reflecting),
-            "n_steps": n, **self.gate_settings()}, {
-            "nu_cfl": self.case.physics.viscosity if r.morris_viscosity else 0.0,
-            "skin": num.skin * tank.dx, "courant": num.courant, "fixed_dt": num.fixed_dt,
-            "dt_floor": num.dt_floor, "t_end": self.stop_time(), "t_output": self.next_output,
-            "restitution": num.restitution, "shift": num.shifting_coefficient,
-            **self.gate_constants()})
+        if self._loop_arrays is None:  # what stays the same from call to call, once
+            normals, offsets = tank.planes
+            self._loop_arrays = (*packed(self.case, self.cst, tank, {
+                "leapfrog": int(self.integrator.leapfrog),
+                "integrate_density": int(num.density == "continuity"),
+                "check": int(bool(self.check_every)), "reflecting": int(self.reflecting),
+                "n_steps": n, **self.gate_settings()}, {
+                "nu_cfl": self.case.physics.viscosity if r.morris_viscosity else 0.0,
+                "skin": num.skin * tank.dx, "courant": num.courant, "fixed_dt": num.fixed_dt,
+                "dt_floor": num.dt_floor, "t_end": self.stop_time(),
+                "t_output": self.next_output, "restitution": num.restitution,
+                "shift": num.shifting_coefficient, **self.gate_constants()}),
+                np.asfortranarray(np.vstack([normals, offsets[None, :]])))
+        settings, constants, planes = self._loop_arrays
+        t = tables()  # what changes: the steps of this call, the times it stops at
+        Packed(t.settings, settings)["n_steps"] = n
+        timing = Packed(t.constants, constants)
+        timing["t_end"], timing["t_output"] = self.stop_time(), self.next_output
         status = core.fluid_time_steps(
             n_fluid=tank.n_fluid, settings=settings, constants=constants,
-            planes=np.asfortranarray(np.vstack([normals, offsets[None, :]])), x=tank.x.T,
+            planes=planes, x=tank.x.T,
             v=tank.v.T, m=tank.m, rho=tank.rho, p=tank.p, dvdt=self.dvdt.T, drhodt=self.drhodt,
             stepper=self.integrator.stepper, tally=self.tally.array, list_i=self.pairs.i,
             list_j=self.pairs.j, x_listed=self.pairs.x_listed, list_counts=self.pairs.counts)

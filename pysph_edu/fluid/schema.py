@@ -126,8 +126,9 @@ class FluidNumerics:
     search: str = spec("grid", "", "neighbour search (Fig. 3), every step",
                        choices=tuple(SEARCH_METHODS))
     skin: float = spec(0.3, "dx", "the pair list holds the pairs within the support radius "
-                       "plus this skin, and is searched again only when a particle has moved "
-                       "more than half of it (a Verlet list; 0: a search every step)",
+                       "plus this skin, and is searched again only when the two fluid "
+                       "particles that moved most have moved more than it together (a Verlet "
+                       "list; 0: a search every step)",
                        lambda v: 0.0 <= v <= 5.0, "0 to 5 (in particle spacings)")
     passes: str = spec("fused", "", "steps 2 and 4 to 10 in one pass over the pairs (fused) or "
                        "one loop per term (per_equation, as the equations read): the same "
