@@ -38,7 +38,8 @@ from bench_peer import ensure_pysph  # noqa: E402
 
 
 def _timed(cmd: list[str], threads: int = 1) -> tuple[float, subprocess.CompletedProcess]:
-    env = {**os.environ, "OMP_NUM_THREADS": str(threads), "OMP_WAIT_POLICY": "PASSIVE"}
+    env = {**os.environ, "OMP_NUM_THREADS": str(threads), "OMP_WAIT_POLICY": "ACTIVE",
+           "GOMP_SPINCOUNT": "20000"}  # as ours wait by default (pysph_edu/_fortran.py)
     t0 = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0

@@ -5,8 +5,9 @@
 Two settings of ours against PySPH's one: the case file's own (cases/dam_break.toml at
 PySPH's geometry: h = 2 dx, density diffusion, alpha = 0.02) and PySPH's (h = 1.3 dx,
 alpha = 0.1, no diffusion: "matched"); first on one core each, then on --threads OpenMP
-threads each (PySPH with --openmp; both waiting asleep, OMP_WAIT_POLICY=PASSIVE), where
-the machine has the cores.
+threads each (PySPH with --openmp; both with the OpenMP wait ours sets by default, a short
+spin then asleep: OMP_WAIT_POLICY=ACTIVE, GOMP_SPINCOUNT=20000), where the machine has the
+cores.
 
 Installs PySPH 1.0b2 into its own virtual environment (the first time: it
 compiles for several minutes), runs its dam_break_2d example (1 m x 2 m column
@@ -65,11 +66,15 @@ def ensure_pysph(venv: Path) -> Path:
     return exe
 
 
+WAIT = {"OMP_WAIT_POLICY": "ACTIVE", "GOMP_SPINCOUNT": "20000"}
+"""How both codes' OpenMP threads wait: ours's default (pysph_edu/_fortran.py), for both."""
+
+
 def run_pysph(exe: Path, tf: float, where: str, threads: int = 1) -> dict[str, float]:
     """PySPH's own dam_break_2d, output off: on one core without OpenMP, or with
-    ``--openmp`` on ``threads`` threads (waiting asleep, as ours do)."""
+    ``--openmp`` on ``threads`` threads (waiting as ours do, ``WAIT``)."""
     openmp = ["--openmp"] if threads > 1 else ["--no-openmp"]
-    env = {**os.environ, "OMP_NUM_THREADS": str(threads), "OMP_WAIT_POLICY": "PASSIVE"}
+    env = {**os.environ, "OMP_NUM_THREADS": str(threads), **WAIT}
     t0 = time.perf_counter()
     peer = subprocess.run([str(exe), "run", "dam_break_2d", "--tf", str(tf), *openmp,
                            "--disable-output", "-d", where], capture_output=True, text=True,
@@ -100,7 +105,7 @@ SETTINGS = {
 
 def run_ours(tf: float, where: str, settings: list[str], threads: int = 1) -> dict[str, Any]:
     sets = [f"t_end={tf}", "output=false", *GEOMETRY, *settings]
-    env = {**os.environ, "OMP_NUM_THREADS": str(threads)}
+    env = {**os.environ, "OMP_NUM_THREADS": str(threads), **WAIT}
     t0 = time.perf_counter()
     ours = subprocess.run([sys.executable, "-P", "-m", "pysph_edu", "run", "dam_break",
                            *[a for kv in sets for a in ("--set", kv)], "--no-figures",

@@ -17,9 +17,16 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-# The OpenMP threads of the core wait for work asleep, not spinning, unless told otherwise:
-# on a shared machine a spinning thread takes a core from someone else between two calls.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# The OpenMP threads of the core wait for work spinning briefly, then asleep, unless told
+# otherwise: within one evaluation of the rates the parallel regions follow each other within
+# microseconds, and a thread that sleeps at once has to be woken at each of them (the rates on
+# two threads, one dam-break state: 600-790 us asleep at once, 550-635 us with this, 846 us on
+# one thread), while a thread that spun on (libgomp's default: 300,000 rounds, or for ever when
+# active) would take a core from someone else between two calls of the loop.
+# GOMP_SPINCOUNT bounds the spin to 20,000 rounds, tens of microseconds.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "ACTIVE"
+    os.environ["GOMP_SPINCOUNT"] = "20000"
 
 
 def _keep_freed_memory() -> None:
