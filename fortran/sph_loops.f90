@@ -156,12 +156,12 @@ contains
     y%n_surface = 0
     y%stopped = stop_steps
     status = status_ok
-    if (.not. allocated(kept%x_listed)) kept%listed = .false.
-    if (kept%listed) kept%listed = size(kept%x_listed, 1) == dim .and. &
-                                   size(kept%x_listed, 2) == nf
-    if (.not. kept%listed) then
-      if (allocated(kept%x_listed)) deallocate (kept%x_listed)
-      allocate (kept%x_listed(dim, nf))
+    if (kept%listed) then  ! a list of these particles (x_listed is set, to size, by a search)
+      if (.not. allocated(kept%x_listed)) then
+        kept%listed = .false.
+      else
+        kept%listed = size(kept%x_listed, 1) == dim .and. size(kept%x_listed, 2) == nf
+      end if
     end if
     allocate (v_visc(dim, size(x, 2)))
     y%dt_taken = 0.0_dp

@@ -59,7 +59,7 @@ module sph_momentum
   !> What every block of the fused pass reads besides the particles: its constants and
   !> which terms are on, set once per pass (fused_pass)
   type :: pass_setup
-    integer :: kernel_id = 0, n_fluid = 0
+    integer :: kernel_id = 0
     real(dp) :: alpha = 0, inv_h = 0, r2_support = 0  !< the kernel's alpha_d, 1/h, (k h)^2
     real(dp) :: coeff = 0                 !< 2 delta h c0 of the density diffusion
     real(dp) :: c0 = 0, av_alpha = 0, av_beta = 0, h = 0  !< the artificial viscosity's
@@ -478,12 +478,10 @@ contains
     real(dp), allocatable :: q(:, :)                   ! the particles' values a pair reads
     real(dp), allocatable :: wp(:)                     ! the walls' power of each pair
     type(pass_setup) :: c
-    integer :: dim, n, np, nt, t, k, a, n_fluid, n_blocks(2), lo, hi
+    integer :: dim, n, np, nt, t, k, a, n_blocks(2), lo, hi
     dim = size(x, 1)
     n = size(x, 2)
     np = size(pair_i)
-    n_fluid = s%n_fluid
-    c%n_fluid = n_fluid
     c%kernel_id = s%kernel_id
     c%do_c = on(t_continuity)
     c%do_d = on(t_diffusion)
